@@ -1,0 +1,912 @@
+//! The version-neutral core of an FMU instance: mode (state machine), variable access with
+//! checks, stepping, FMU state, and logging. `fmi2.rs` and `fmi3.rs` translate the C calls
+//! of each standard onto these methods.
+
+use crate::model::{Context, FmuModel, LogCategory, StepResult};
+use crate::variables::{Access, Causality, Initial, VarType, Variability, Variable};
+use serde::{Deserialize, Serialize};
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::path::PathBuf;
+
+/// FMI status codes; FMI 2.0 and FMI 3.0 use the same numbering.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "OK",
+            Status::Warning => "Warning",
+            Status::Discard => "Discard",
+            Status::Error => "Error",
+            Status::Fatal => "Fatal",
+        }
+    }
+}
+
+/// The instance's place in the FMI state machine. FMI 2.0's `stepComplete` and FMI 3.0's
+/// Step Mode are [`Mode::StepMode`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    Instantiated,
+    InitializationMode,
+    StepMode,
+    /// FMI 2.0 `stepFailed`: the last `doStep` returned Discard.
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Instantiated => "Instantiated",
+            Mode::InitializationMode => "InitializationMode",
+            Mode::StepMode => "StepMode",
+            Mode::StepFailed => "StepFailed",
+            Mode::Terminated => "Terminated",
+            Mode::Error => "Error",
+        }
+    }
+}
+
+/// FMI 2.0 logger: variadic in C, with `message` a printf format. We pass the formatted
+/// message with every `%` doubled as the format and no further arguments, so a host that
+/// formats (C importers) prints the text exactly and a host that does not (fmpy) prints it
+/// unchanged unless it contained `%`.
+pub type Fmi2Logger = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+    ...
+);
+
+/// FMI 3.0 `fmi3LogMessageCallback`.
+pub type Fmi3LogMessage = unsafe extern "C" fn(
+    env: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+);
+
+/// The host's logging callback, per standard.
+pub(crate) enum Logger {
+    Fmi2 {
+        callback: Option<Fmi2Logger>,
+        env: *mut c_void,
+    },
+    Fmi3 {
+        callback: Option<Fmi3LogMessage>,
+        env: *mut c_void,
+    },
+}
+
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', "\\0")).unwrap_or_default()
+}
+
+/// Value reference reserved for the independent variable `time`.
+pub const TIME_VR: u32 = 0;
+
+pub(crate) struct Instance<M: FmuModel> {
+    pub model: M,
+    pub mode: Mode,
+    pub time: f64,
+    pub stop_time: Option<f64>,
+    /// An input or parameter changed since the outputs were last computed.
+    pub dirty: bool,
+    pub logger: Logger,
+    /// Per-category switch (`SetDebugLogging`); errors are delivered regardless.
+    pub categories: [bool; LogCategory::ALL.len()],
+    pub instance_name: String,
+    instance_name_c: CString,
+    pub resource_dir: Option<PathBuf>,
+    messages: Vec<(LogCategory, String)>,
+    /// Keeps the strings handed out by GetString alive until the next call.
+    pub string_buffer: Vec<CString>,
+    /// Variable-table index by value reference (`u32::MAX` where unused).
+    index: Vec<u32>,
+    /// The model asked to end the simulation (FMI 2.0 `fmi2Terminated` status).
+    pub terminate_requested: bool,
+}
+
+/// How a set call's value is checked and written.
+pub(crate) enum SetValue<'a> {
+    F64(f64),
+    I32(i32),
+    Bool(bool),
+    Str(&'a str),
+}
+
+impl<M: FmuModel> Instance<M> {
+    pub fn new(
+        instance_name: &str,
+        logger: Logger,
+        logging_on: bool,
+        resource_dir: Option<PathBuf>,
+    ) -> Self {
+        let vars = M::variables();
+        let max_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
+        let mut index = vec![u32::MAX; max_vr + 1];
+        for (i, v) in vars.iter().enumerate() {
+            index[v.vr as usize] = i as u32;
+        }
+        Instance {
+            model: M::new(),
+            mode: Mode::Instantiated,
+            time: 0.0,
+            stop_time: None,
+            dirty: true,
+            logger,
+            // `loggingOn` at instantiation enables every category but the per-call trace,
+            // which a host asks for explicitly.
+            categories: LogCategory::ALL.map(|c| logging_on && c != LogCategory::Calls),
+            instance_name: instance_name.to_owned(),
+            instance_name_c: c_string(instance_name),
+            resource_dir,
+            messages: Vec::new(),
+            string_buffer: Vec::new(),
+            index,
+            terminate_requested: false,
+        }
+    }
+
+    // ---------------------------------------------------------------- logging
+
+    /// Send a message to the host. Errors and fatal messages always go out; everything
+    /// else only with logging on and its category enabled (`SetDebugLogging`).
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+        let always = status >= Status::Error;
+        if !always && !self.categories[category.index()] {
+            return;
+        }
+        let cat = c_string(category.name());
+        let msg = match self.logger {
+            Logger::Fmi2 { .. } => c_string(&message.replace('%', "%%")),
+            Logger::Fmi3 { .. } => c_string(message),
+        };
+        // SAFETY: the callbacks and environments are the host's, given at instantiation and
+        // valid until FreeInstance by the standard's contract; the strings outlive the call.
+        unsafe {
+            match self.logger {
+                Logger::Fmi2 {
+                    callback: Some(cb),
+                    env,
+                } => cb(
+                    env,
+                    self.instance_name_c.as_ptr(),
+                    status as c_int,
+                    cat.as_ptr(),
+                    msg.as_ptr(),
+                ),
+                Logger::Fmi3 {
+                    callback: Some(cb),
+                    env,
+                } => cb(env, status as c_int, cat.as_ptr(), msg.as_ptr()),
+                _ => {}
+            }
+        }
+    }
+
+    /// Log an error, enter the Error state, return `Status::Error`.
+    pub fn fail(&mut self, message: &str) -> Status {
+        self.log(Status::Error, LogCategory::Error, message);
+        self.mode = Mode::Error;
+        Status::Error
+    }
+
+    /// Log the call (category `logCalls`).
+    pub fn trace(&self, message: impl FnOnce() -> String) {
+        if self.categories[LogCategory::Calls.index()] {
+            self.log(Status::Ok, LogCategory::Calls, &message());
+        }
+    }
+
+    /// Deliver what the model logged; Warning if it warned.
+    fn flush_messages(&mut self) -> Status {
+        let messages = std::mem::take(&mut self.messages);
+        let mut status = Status::Ok;
+        for (cat, msg) in &messages {
+            let s = if *cat == LogCategory::Warning {
+                status = Status::Warning;
+                Status::Warning
+            } else {
+                Status::Ok
+            };
+            self.log(s, *cat, msg);
+        }
+        self.messages = messages;
+        self.messages.clear();
+        status
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        if categories.is_empty() {
+            self.categories = [on; LogCategory::ALL.len()];
+            return Status::Ok;
+        }
+        for name in categories {
+            match LogCategory::from_name(name) {
+                Some(c) => self.categories[c.index()] = on,
+                None => {
+                    let known: Vec<_> = LogCategory::ALL.iter().map(|c| c.name()).collect();
+                    return self.fail(&format!(
+                        "SetDebugLogging: unknown log category `{name}` (known: {})",
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    // ---------------------------------------------------------------- state machine
+
+    /// Check the call is legal in the current mode; otherwise log why and enter Error.
+    pub fn require(&mut self, function: &str, allowed: &[Mode]) -> Result<(), Status> {
+        if allowed.contains(&self.mode) {
+            return Ok(());
+        }
+        let names: Vec<_> = allowed.iter().map(|m| m.name()).collect();
+        let msg = format!(
+            "{function} is not allowed in state {} (allowed in: {})",
+            self.mode.name(),
+            names.join(", ")
+        );
+        Err(self.fail(&msg))
+    }
+
+    fn context_parts(&mut self) -> (&mut M, Context<'_>) {
+        (
+            &mut self.model,
+            Context {
+                messages: &mut self.messages,
+                resource_dir: self.resource_dir.as_deref(),
+                instance_name: &self.instance_name,
+            },
+        )
+    }
+
+    pub fn enter_initialization_mode(
+        &mut self,
+        function: &str,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
+        if let Err(s) = self.require(function, &[Mode::Instantiated]) {
+            return s;
+        }
+        if !start_time.is_finite() {
+            return self.fail(&format!("{function}: startTime = {start_time} is not finite"));
+        }
+        if let Some(stop) = stop_time
+            && !(stop >= start_time)
+        {
+            return self.fail(&format!(
+                "{function}: stopTime = {stop} is before startTime = {start_time}"
+            ));
+        }
+        self.time = start_time;
+        self.stop_time = stop_time;
+        self.mode = Mode::InitializationMode;
+        self.dirty = true;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.require(function, &[Mode::InitializationMode]) {
+            return s;
+        }
+        if let Err(msg) = self.check_parameter_ranges() {
+            return self.fail(&format!("{function}: {msg}"));
+        }
+        if let Err(e) = self.model.validate() {
+            return self.fail(&format!("{function}: {e}"));
+        }
+        let (model, mut ctx) = self.context_parts();
+        let result = model.initialize(&mut ctx);
+        let status = self.flush_messages();
+        if let Err(e) = result {
+            return self.fail(&format!("{function}: {e}"));
+        }
+        self.model.update_outputs();
+        self.dirty = false;
+        self.mode = Mode::StepMode;
+        status
+    }
+
+    /// Declared min/max of every Float64 parameter, checked at the end of initialization
+    /// (inputs are checked when they are set).
+    fn check_parameter_ranges(&self) -> Result<(), String> {
+        for v in M::variables() {
+            if v.causality != Causality::Parameter {
+                continue;
+            }
+            if let Access::Float64 { get, .. } = v.access {
+                check_range(v, get(&self.model))?;
+            }
+            if let Access::Enumeration { ty, get, .. } = v.access {
+                let value = get(&self.model);
+                if !ty.contains(value) {
+                    return Err(enum_error(v, ty, value));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn do_step(&mut self, function: &str, t: f64, h: f64) -> (Status, StepResult) {
+        if let Err(s) = self.require(function, &[Mode::StepMode]) {
+            return (s, StepResult::Discard);
+        }
+        if !(h > 0.0) || !h.is_finite() {
+            return (
+                self.fail(&format!(
+                    "{function}: communicationStepSize = {h} must be positive and finite"
+                )),
+                StepResult::Discard,
+            );
+        }
+        let tolerance = 1e-9 * self.time.abs().max(1.0);
+        if !t.is_finite() || (t - self.time).abs() > tolerance {
+            return (
+                self.fail(&format!(
+                    "{function}: currentCommunicationPoint = {t} does not match the FMU's time {}",
+                    self.time
+                )),
+                StepResult::Discard,
+            );
+        }
+        let (model, mut ctx) = self.context_parts();
+        let result = model.do_step(&mut ctx, t, h);
+        let status = self.flush_messages();
+        match result {
+            Ok(StepResult::Complete) => {
+                self.time = t + h;
+                self.dirty = true;
+                (status, StepResult::Complete)
+            }
+            Ok(StepResult::Terminate) => {
+                self.time = t + h;
+                self.dirty = true;
+                self.terminate_requested = true;
+                self.log(
+                    Status::Ok,
+                    LogCategory::Events,
+                    "the model requests the simulation to terminate",
+                );
+                (status, StepResult::Terminate)
+            }
+            Ok(StepResult::Discard) => {
+                self.log(
+                    Status::Discard,
+                    LogCategory::Discard,
+                    &format!("{function}: step from t = {t} with h = {h} discarded"),
+                );
+                (Status::Discard, StepResult::Discard)
+            }
+            Err(e) => (self.fail(&format!("{function}: {e}")), StepResult::Discard),
+        }
+    }
+
+    pub fn terminate(&mut self, function: &str) -> Status {
+        if let Err(s) = self.require(
+            function,
+            &[Mode::InitializationMode, Mode::StepMode, Mode::StepFailed],
+        ) {
+            return s;
+        }
+        self.mode = Mode::Terminated;
+        Status::Ok
+    }
+
+    /// Back to the state right after instantiation, with every start value restored.
+    pub fn reset(&mut self) -> Status {
+        self.model = M::new();
+        self.mode = Mode::Instantiated;
+        self.time = 0.0;
+        self.stop_time = None;
+        self.dirty = true;
+        self.terminate_requested = false;
+        Status::Ok
+    }
+
+    // ---------------------------------------------------------------- variables
+
+    pub fn variable(&self, vr: u32) -> Option<&'static Variable<M>> {
+        let i = *self.index.get(vr as usize)?;
+        M::variables().get(i as usize)
+    }
+
+    /// Modes in which variables may be read.
+    pub const GET_MODES: &'static [Mode] = &[
+        Mode::InitializationMode,
+        Mode::StepMode,
+        Mode::StepFailed,
+        Mode::Terminated,
+        Mode::Error,
+    ];
+
+    /// Prepare a get call: check the mode and bring the outputs up to date.
+    pub fn begin_get(&mut self, function: &str) -> Result<(), Status> {
+        self.require(function, Self::GET_MODES)?;
+        if self.dirty && self.mode != Mode::Error {
+            self.model.update_outputs();
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// Look up `vr` as a variable of one of the `expected` types.
+    pub fn lookup(
+        &mut self,
+        function: &str,
+        vr: u32,
+        expected: &[VarType],
+    ) -> Result<&'static Variable<M>, Status> {
+        match self.variable(vr) {
+            Some(v) if expected.contains(&v.var_type()) => Ok(v),
+            Some(v) => Err(self.fail(&format!(
+                "{function}: value reference {vr} is `{}`, a {:?} variable",
+                v.name,
+                v.var_type()
+            ))),
+            None => Err(self.fail(&format!(
+                "{function}: unknown value reference {vr} for {}",
+                M::MODEL_IDENTIFIER
+            ))),
+        }
+    }
+
+    pub fn get_f64(&mut self, function: &str, vr: u32) -> Result<f64, Status> {
+        if vr == TIME_VR {
+            return Ok(self.time);
+        }
+        let v = self.lookup(function, vr, &[VarType::Float64])?;
+        match v.access {
+            Access::Float64 { get, .. } => Ok(get(&self.model)),
+            _ => unreachable!("lookup checked the type"),
+        }
+    }
+
+    pub fn get_i32(&mut self, function: &str, vr: u32, types: &[VarType]) -> Result<i32, Status> {
+        let v = self.lookup(function, vr, types)?;
+        match v.access {
+            Access::Int32 { get, .. } | Access::Enumeration { get, .. } => Ok(get(&self.model)),
+            _ => unreachable!("lookup checked the type"),
+        }
+    }
+
+    pub fn get_bool(&mut self, function: &str, vr: u32) -> Result<bool, Status> {
+        let v = self.lookup(function, vr, &[VarType::Boolean])?;
+        match v.access {
+            Access::Boolean { get, .. } => Ok(get(&self.model)),
+            _ => unreachable!("lookup checked the type"),
+        }
+    }
+
+    pub fn get_str(&mut self, function: &str, vr: u32) -> Result<CString, Status> {
+        let v = self.lookup(function, vr, &[VarType::String])?;
+        match v.access {
+            Access::String { get, .. } => Ok(c_string(get(&self.model))),
+            _ => unreachable!("lookup checked the type"),
+        }
+    }
+
+    /// Whether a variable may be set in the current mode (FMI 2.0 §4.2.4 / FMI 3.0 §4.1).
+    fn settable_now(&self, v: &Variable<M>) -> bool {
+        if v.variability == Variability::Constant || !v.is_settable() {
+            return false;
+        }
+        let exact_or_approx = matches!(
+            v.effective_initial(),
+            Some(Initial::Exact) | Some(Initial::Approx)
+        );
+        match self.mode {
+            Mode::Instantiated | Mode::InitializationMode => {
+                exact_or_approx || v.causality == Causality::Input
+            }
+            Mode::StepMode => {
+                v.causality == Causality::Input
+                    || (v.causality == Causality::Parameter
+                        && v.variability == Variability::Tunable)
+            }
+            _ => false,
+        }
+    }
+
+    pub const SET_MODES: &'static [Mode] =
+        &[Mode::Instantiated, Mode::InitializationMode, Mode::StepMode];
+
+    /// Write one value, with every check the standard and the model ask for.
+    pub fn set_value(
+        &mut self,
+        function: &str,
+        vr: u32,
+        expected: &[VarType],
+        value: SetValue,
+    ) -> Result<(), Status> {
+        if vr == TIME_VR {
+            return Err(self.fail(&format!(
+                "{function}: `time` (value reference 0) is the independent variable and cannot be set"
+            )));
+        }
+        let v = self.lookup(function, vr, expected)?;
+        if !self.settable_now(v) {
+            return Err(self.fail(&format!(
+                "{function}: `{}` ({} {}) cannot be set in state {}",
+                v.name,
+                v.causality.as_str(),
+                v.variability.as_str(),
+                self.mode.name()
+            )));
+        }
+        match (&v.access, value) {
+            (Access::Float64 { set: Some(set), .. }, SetValue::F64(x)) => {
+                if !x.is_finite() {
+                    return Err(self.fail(&format!(
+                        "{function}: `{}` set to {x}; values must be finite",
+                        v.name
+                    )));
+                }
+                if v.causality == Causality::Input
+                    && let Err(msg) = check_range(v, x)
+                {
+                    return Err(self.fail(&format!("{function}: {msg}")));
+                }
+                set(&mut self.model, x);
+            }
+            (Access::Int32 { set: Some(set), .. }, SetValue::I32(x)) => set(&mut self.model, x),
+            (Access::Enumeration { ty, set: Some(set), .. }, SetValue::I32(x)) => {
+                if !ty.contains(x) {
+                    let msg = enum_error(v, ty, x);
+                    return Err(self.fail(&format!("{function}: {msg}")));
+                }
+                set(&mut self.model, x)
+            }
+            (Access::Boolean { set: Some(set), .. }, SetValue::Bool(x)) => set(&mut self.model, x),
+            (Access::String { set: Some(set), .. }, SetValue::Str(x)) => set(&mut self.model, x),
+            _ => {
+                return Err(self.fail(&format!(
+                    "{function}: `{}` has no setter of this type",
+                    v.name
+                )));
+            }
+        }
+        self.dirty = true;
+        // A tunable parameter changed during the run: check it now, not at the next init.
+        if self.mode == Mode::StepMode && v.causality == Causality::Parameter {
+            if let Access::Float64 { get, .. } = v.access
+                && let Err(msg) = check_range(v, get(&self.model))
+            {
+                return Err(self.fail(&format!("{function}: {msg}")));
+            }
+            if let Err(e) = self.model.validate() {
+                return Err(self.fail(&format!("{function}: {e}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_range<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
+    if !x.is_finite() {
+        return Err(format!("`{}` = {x} must be finite", v.name));
+    }
+    let below = v.min.is_some_and(|m| x < m);
+    let above = v.max.is_some_and(|m| x > m);
+    if below || above {
+        let lo = v.min.map_or("-inf".to_owned(), |m| m.to_string());
+        let hi = v.max.map_or("+inf".to_owned(), |m| m.to_string());
+        let unit = v.unit.unwrap_or("");
+        return Err(format!(
+            "`{}` = {x} {unit} is outside its allowed range [{lo}, {hi}] {unit}",
+            v.name
+        ));
+    }
+    Ok(())
+}
+
+fn enum_error<M>(v: &Variable<M>, ty: &crate::variables::EnumType, value: i32) -> String {
+    let items: Vec<_> = ty
+        .items
+        .iter()
+        .map(|(n, val, _)| format!("{val} = {n}"))
+        .collect();
+    format!(
+        "`{}` = {value} is not a {} (allowed: {})",
+        v.name,
+        ty.name,
+        items.join(", ")
+    )
+}
+
+// -------------------------------------------------------------------- handles and states
+
+const LIVE_FMI2: u64 = 0x4558_4F43_4F53_4932; // "EXOCOSI2"
+const LIVE_FMI3: u64 = 0x4558_4F43_4F53_4933; // "EXOCOSI3"
+const FREED: u64 = 0x4652_4545_4445_4421; // "FREEDED!"
+
+/// Which standard a handle was created for; a handle from one is rejected by the other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+impl Standard {
+    fn magic(self) -> u64 {
+        match self {
+            Standard::Fmi2 => LIVE_FMI2,
+            Standard::Fmi3 => LIVE_FMI3,
+        }
+    }
+}
+
+/// What the host holds as `fmi2Component` / `fmi3Instance`.
+///
+/// The handle itself is never deallocated: `FreeInstance` drops the instance inside and
+/// marks the handle freed, so a second `FreeInstance` or any later call on the same pointer
+/// finds the mark and is refused instead of touching freed memory. The cost is 16 bytes
+/// per instance ever created.
+#[repr(C)]
+pub(crate) struct Handle<M: FmuModel> {
+    magic: u64,
+    instance: Option<Box<Instance<M>>>,
+}
+
+pub(crate) fn new_handle<M: FmuModel>(standard: Standard, instance: Instance<M>) -> *mut c_void {
+    Box::into_raw(Box::new(Handle {
+        magic: standard.magic(),
+        instance: Some(Box::new(instance)),
+    }))
+    .cast()
+}
+
+/// Why a pointer was refused.
+pub(crate) enum BadHandle {
+    Null,
+    Freed,
+    Foreign,
+}
+
+/// Resolve a host pointer to its live instance.
+///
+/// # Safety
+/// `ptr` must be NULL or a pointer returned by this crate's instantiate functions (freed
+/// or not); anything else is outside the standard's contract.
+pub(crate) unsafe fn instance_mut<'a, M: FmuModel>(
+    ptr: *mut c_void,
+    standard: Standard,
+) -> Result<&'a mut Instance<M>, BadHandle> {
+    if ptr.is_null() {
+        return Err(BadHandle::Null);
+    }
+    // SAFETY: by the caller's contract ptr points at a (possibly freed) Handle<M>, whose
+    // memory is never released.
+    let handle = unsafe { &mut *ptr.cast::<Handle<M>>() };
+    if handle.magic == FREED {
+        return Err(BadHandle::Freed);
+    }
+    if handle.magic != standard.magic() {
+        return Err(BadHandle::Foreign);
+    }
+    handle.instance.as_deref_mut().ok_or(BadHandle::Freed)
+}
+
+/// Drop the instance behind `ptr` and mark the handle freed. Returns false when it was
+/// NULL, already freed or not ours.
+///
+/// # Safety
+/// As [`instance_mut`].
+pub(crate) unsafe fn free_handle<M: FmuModel>(ptr: *mut c_void, standard: Standard) -> bool {
+    // SAFETY: forwarded contract.
+    if unsafe { instance_mut::<M>(ptr, standard) }.is_err() {
+        return false;
+    }
+    // SAFETY: instance_mut just validated ptr as a live Handle<M>.
+    let handle = unsafe { &mut *ptr.cast::<Handle<M>>() };
+    handle.instance = None;
+    handle.magic = FREED;
+    true
+}
+
+pub(crate) fn describe_bad_handle(function: &str, why: BadHandle) {
+    // No callbacks can be reached without a live instance; stderr is all there is.
+    let what = match why {
+        BadHandle::Null => "a NULL instance",
+        BadHandle::Freed => "an instance that was already freed",
+        BadHandle::Foreign => "a pointer that is not an instance of this FMU and FMI version",
+    };
+    eprintln!("[fmu-export] {function} called with {what}; returning Error");
+}
+
+const STATE_MAGIC: u64 = 0x4558_4F53_5441_5445; // "EXOSTATE"
+const STATE_FREED: u64 = 0x5354_4154_4546_5245;
+const STATE_FORMAT: u32 = 1;
+
+/// A saved FMU state (`fmi2FMUstate` / `fmi3FMUState`).
+pub(crate) struct SavedState<M: FmuModel> {
+    magic: u64,
+    pub model: M,
+    pub time: f64,
+    pub mode: Mode,
+    pub dirty: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct SerializedState<M> {
+    model: M,
+    time: f64,
+    mode: Mode,
+    dirty: bool,
+}
+
+/// FNV-1a over the things that decide whether a serialized state can be read back.
+pub(crate) fn state_tag<M: FmuModel>() -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for part in [
+        M::MODEL_IDENTIFIER,
+        M::INSTANTIATION_TOKEN,
+        std::any::type_name::<M>(),
+        env!("CARGO_PKG_VERSION"),
+    ] {
+        for b in part.bytes().chain(std::iter::once(0)) {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// Modes in which FMU states may be got, set, freed and (de)serialized.
+    pub const STATE_MODES: &'static [Mode] = &[
+        Mode::Instantiated,
+        Mode::InitializationMode,
+        Mode::StepMode,
+        Mode::StepFailed,
+        Mode::Terminated,
+        Mode::Error,
+    ];
+
+    /// Save into `*slot`: a new state, or overwrite the one already there (FMI 2.0 allows
+    /// passing a previous state for reuse).
+    ///
+    /// # Safety
+    /// `*slot` must be NULL or a state made by this instance's model type.
+    pub unsafe fn save_state(&mut self, slot: &mut *mut c_void) {
+        let saved = SavedState {
+            magic: STATE_MAGIC,
+            model: self.model.clone(),
+            time: self.time,
+            mode: self.mode,
+            dirty: self.dirty,
+        };
+        if !slot.is_null() {
+            // SAFETY: caller contract.
+            let existing = unsafe { &mut *slot.cast::<SavedState<M>>() };
+            if existing.magic == STATE_MAGIC {
+                *existing = saved;
+                return;
+            }
+        }
+        *slot = Box::into_raw(Box::new(saved)).cast();
+    }
+
+    /// # Safety
+    /// `state` must be NULL or a state made by this model type.
+    pub unsafe fn state_ref<'a>(
+        &mut self,
+        function: &str,
+        state: *mut c_void,
+    ) -> Result<&'a SavedState<M>, Status> {
+        if state.is_null() {
+            return Err(self.fail(&format!("{function}: the FMU state is NULL")));
+        }
+        // SAFETY: caller contract.
+        let s = unsafe { &*state.cast::<SavedState<M>>() };
+        if s.magic != STATE_MAGIC {
+            return Err(self.fail(&format!(
+                "{function}: the FMU state was freed or is not a state of {}",
+                M::MODEL_IDENTIFIER
+            )));
+        }
+        Ok(s)
+    }
+
+    pub fn restore_state(&mut self, s: &SavedState<M>) {
+        self.model = s.model.clone();
+        self.time = s.time;
+        self.mode = s.mode;
+        self.dirty = s.dirty;
+    }
+
+    /// # Safety
+    /// `*slot` must be NULL or a state made by this model type.
+    pub unsafe fn free_state(&mut self, function: &str, slot: &mut *mut c_void) -> Status {
+        if slot.is_null() {
+            return Status::Ok;
+        }
+        // SAFETY: caller contract.
+        let s = unsafe { &mut *slot.cast::<SavedState<M>>() };
+        if s.magic != STATE_MAGIC {
+            return self.fail(&format!(
+                "{function}: the FMU state was already freed or is not a state of {}",
+                M::MODEL_IDENTIFIER
+            ));
+        }
+        s.magic = STATE_FREED;
+        // SAFETY: validated above as a live Box<SavedState<M>> made by save_state.
+        drop(unsafe { Box::from_raw(slot.cast::<SavedState<M>>()) });
+        *slot = std::ptr::null_mut();
+        Status::Ok
+    }
+
+    pub fn serialize_state(&self, s: &SavedState<M>) -> Result<Vec<u8>, String> {
+        let mut bytes = Vec::with_capacity(64);
+        bytes.extend_from_slice(&STATE_MAGIC.to_le_bytes());
+        bytes.extend_from_slice(&STATE_FORMAT.to_le_bytes());
+        bytes.extend_from_slice(&state_tag::<M>().to_le_bytes());
+        let payload = SerializedState {
+            model: &s.model,
+            time: s.time,
+            mode: s.mode,
+            dirty: s.dirty,
+        };
+        let body = postcard::to_allocvec(&payload).map_err(|e| e.to_string())?;
+        bytes.extend_from_slice(&body);
+        Ok(bytes)
+    }
+
+    pub fn deserialize_state(&self, bytes: &[u8]) -> Result<SavedState<M>, String> {
+        if bytes.len() < 20 {
+            return Err(format!(
+                "serialized state of {} bytes is too short to be an exocosim FMU state",
+                bytes.len()
+            ));
+        }
+        let magic = u64::from_le_bytes(bytes[0..8].try_into().expect("8 bytes"));
+        let format = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        let tag = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        if magic != STATE_MAGIC {
+            return Err("the bytes are not an exocosim FMU state".into());
+        }
+        if format != STATE_FORMAT {
+            return Err(format!(
+                "serialized state format {format} is not the supported format {STATE_FORMAT}"
+            ));
+        }
+        if tag != state_tag::<M>() {
+            return Err(format!(
+                "the serialized state comes from an incompatible build (state tag {tag:016x}, \
+                 this {} build expects {:016x})",
+                M::MODEL_IDENTIFIER,
+                state_tag::<M>()
+            ));
+        }
+        let payload: SerializedState<M> =
+            postcard::from_bytes(&bytes[20..]).map_err(|e| format!("corrupt FMU state: {e}"))?;
+        Ok(SavedState {
+            magic: STATE_MAGIC,
+            model: payload.model,
+            time: payload.time,
+            mode: payload.mode,
+            dirty: payload.dirty,
+        })
+    }
+
+    pub fn boxed_state(state: SavedState<M>) -> *mut c_void {
+        Box::into_raw(Box::new(state)).cast()
+    }
+}
+

@@ -1,0 +1,511 @@
+//! The export layer driven through its C entry points, as a host would: state machine,
+//! misuse, logging, FMU state, both standards.
+
+mod lag_model;
+
+use fmu_export::{fmi2, fmi3};
+use lag_model::*;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
+
+/// Messages the host received: (status, category, message).
+type Log = Vec<(c_int, String, String)>;
+
+unsafe extern "C" fn log2(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let log = unsafe { &mut *(env as *mut Log) };
+    let c = unsafe { CStr::from_ptr(category) }.to_string_lossy().into_owned();
+    let m = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
+    log.push((status, c, m));
+}
+
+unsafe extern "C" fn log3(env: *mut c_void, status: c_int, category: *const c_char, message: *const c_char) {
+    unsafe { log2(env, null(), status, category, message) }
+}
+
+fn callbacks(log: &mut Log) -> Box<fmi2::Fmi2CallbackFunctions> {
+    // The FMI 2.0 logger is variadic; on the x86-64 and AArch64 Linux ABIs a non-variadic
+    // function taking the fixed arguments receives them identically (we never pass varargs).
+    let logger: fmu_export::instance::Fmi2Logger = unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+            fmu_export::instance::Fmi2Logger,
+        >(log2)
+    };
+    Box::new(fmi2::Fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log as *mut Log as *mut c_void,
+    })
+}
+
+const OK: c_int = 0;
+const WARNING: c_int = 1;
+const DISCARD: c_int = 2;
+const ERROR: c_int = 3;
+
+struct Fmu2 {
+    c: *mut c_void,
+    _cb: Box<fmi2::Fmi2CallbackFunctions>,
+    log: Box<Log>,
+}
+
+impl Fmu2 {
+    fn new() -> Fmu2 {
+        let mut log = Box::new(Log::new());
+        let cb = callbacks(&mut log);
+        let name = CString::new("lag1").unwrap();
+        let guid = CString::new("{lag-test-1}").unwrap();
+        let c = unsafe { fmi2::instantiate::<Lag>(name.as_ptr(), 1, guid.as_ptr(), null(), &*cb, 0, 0) };
+        assert!(!c.is_null());
+        Fmu2 { c, _cb: cb, log }
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(fmi2::setup_experiment::<Lag>(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2::enter_initialization_mode::<Lag>(self.c), OK);
+            assert_eq!(fmi2::exit_initialization_mode::<Lag>(self.c), OK);
+        }
+    }
+    fn set(&self, vr: u32, v: f64) -> c_int {
+        unsafe { fmi2::set_real::<Lag>(self.c, &vr, 1, &v) }
+    }
+    fn get(&self, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(unsafe { fmi2::get_real::<Lag>(self.c, &vr, 1, &mut v) }, OK);
+        v
+    }
+    fn step(&self, t: f64, h: f64) -> c_int {
+        unsafe { fmi2::do_step::<Lag>(self.c, t, h, 1) }
+    }
+    fn last_message(&self) -> String {
+        self.log.last().map(|l| l.2.clone()).unwrap_or_default()
+    }
+}
+
+impl Drop for Fmu2 {
+    fn drop(&mut self) {
+        unsafe { fmi2::free_instance::<Lag>(self.c) }
+    }
+}
+
+#[test]
+fn fmi2_lag_follows_the_analytic_solution() {
+    let f = Fmu2::new();
+    f.init();
+    assert_eq!(f.set(U, 1.0), OK);
+    let h = 0.01;
+    for k in 0..100 {
+        assert_eq!(f.step(k as f64 * h, h), OK);
+    }
+    let exact = 1.0 - (-1.0f64 / 0.1).exp();
+    assert!((f.get(Y) - exact).abs() < 1e-9, "y = {}, exact {exact}", f.get(Y));
+    assert!((f.get(fmu_export::TIME_VR) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn communication_step_does_not_change_the_trajectory() {
+    let run = |h: f64| {
+        let f = Fmu2::new();
+        f.init();
+        f.set(U, 1.0);
+        let n = (0.5 / h).round() as usize;
+        for k in 0..n {
+            assert_eq!(f.step(k as f64 * h, h), OK);
+        }
+        f.get(Y)
+    };
+    let (a, b) = (run(1e-3), run(1e-2));
+    assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+}
+
+#[test]
+fn feedthrough_output_follows_the_input_without_a_step() {
+    let f = Fmu2::new();
+    f.init();
+    f.set(U, 3.0);
+    assert_eq!(f.get(GAIN_OUT), 6.0);
+    // k is tunable: allowed in step mode, takes effect at once.
+    assert_eq!(f.set(K, 5.0), OK);
+    assert_eq!(f.get(GAIN_OUT), 15.0);
+}
+
+#[test]
+fn wrong_state_calls_return_error_and_say_why() {
+    let f = Fmu2::new();
+    assert_eq!(f.step(0.0, 0.1), ERROR);
+    assert!(f.last_message().contains("fmi2DoStep is not allowed in state Instantiated"), "{}", f.last_message());
+    // After an Error the instance is in the Error state until reset.
+    assert_eq!(unsafe { fmi2::enter_initialization_mode::<Lag>(f.c) }, ERROR);
+    assert_eq!(unsafe { fmi2::reset::<Lag>(f.c) }, OK);
+    f.init();
+    assert_eq!(f.step(0.0, 0.1), OK);
+    // A fixed parameter cannot change during the run.
+    assert_eq!(f.set(TAU, 1.0), ERROR);
+    assert!(f.last_message().contains("`tau` (parameter fixed) cannot be set in state StepMode"), "{}", f.last_message());
+}
+
+#[test]
+fn null_and_freed_instances_are_refused_without_crashing() {
+    unsafe {
+        assert_eq!(fmi2::do_step::<Lag>(null_mut(), 0.0, 0.1, 1), ERROR);
+        assert_eq!(fmi2::reset::<Lag>(null_mut()), ERROR);
+        fmi2::free_instance::<Lag>(null_mut());
+        let mut log = Log::new();
+        let cb = callbacks(&mut log);
+        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        fmi2::free_instance::<Lag>(c);
+        fmi2::free_instance::<Lag>(c); // repeated free
+        assert_eq!(fmi2::do_step::<Lag>(c, 0.0, 0.1, 1), ERROR);
+        let mut v = 0.0;
+        assert_eq!(fmi2::get_real::<Lag>(c, &Y, 1, &mut v), ERROR);
+        // An FMI 2.0 handle is not an FMI 3.0 instance.
+        let c2 = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        assert_eq!(fmi3::reset::<Lag>(c2), ERROR);
+        fmi2::free_instance::<Lag>(c2);
+    }
+}
+
+#[test]
+fn instantiate_rejects_wrong_guid_type_and_null_callbacks() {
+    let mut log = Log::new();
+    let cb = callbacks(&mut log);
+    unsafe {
+        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{other}".as_ptr(), null(), &*cb, 0, 0);
+        assert!(c.is_null());
+        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 0, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        assert!(c.is_null());
+        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), null(), 0, 0);
+        assert!(c.is_null());
+    }
+    assert!(log[0].2.contains("GUID"), "{log:?}");
+    assert!(log[1].2.contains("Model Exchange"), "{log:?}");
+}
+
+#[test]
+fn nan_inputs_and_bad_parameters_name_the_variable() {
+    let f = Fmu2::new();
+    f.init();
+    assert_eq!(f.set(U, f64::NAN), ERROR);
+    assert!(f.last_message().contains("`u` set to NaN"), "{}", f.last_message());
+
+    let f = Fmu2::new();
+    f.init();
+    assert_eq!(f.set(U, 5000.0), ERROR);
+    assert!(f.last_message().contains("`u` = 5000 A is outside its allowed range [-1000, 1000] A"), "{}", f.last_message());
+
+    let f = Fmu2::new();
+    unsafe {
+        assert_eq!(fmi2::enter_initialization_mode::<Lag>(f.c), OK);
+        assert_eq!(f.set(TAU, -0.5), OK, "checked at exit, not at set");
+        assert_eq!(fmi2::exit_initialization_mode::<Lag>(f.c), ERROR);
+    }
+    assert!(f.last_message().contains("parameter `tau` = -0.5 is invalid: must be > 0 s"), "{}", f.last_message());
+
+    let f = Fmu2::new();
+    let bad: c_int = 7;
+    assert_eq!(unsafe { fmi2::set_integer::<Lag>(f.c, &SHAPE_VR, 1, &bad) }, ERROR);
+    assert!(f.last_message().contains("`shape` = 7 is not a Shape (allowed: 1 = linear, 2 = square)"), "{}", f.last_message());
+}
+
+#[test]
+fn a_panic_in_the_model_becomes_an_error() {
+    let f = Fmu2::new();
+    f.init();
+    f.set(U, 666.0);
+    assert_eq!(f.step(0.0, 0.1), ERROR);
+    assert!(f.last_message().contains("panic: the test model was asked to panic"), "{}", f.last_message());
+    assert_eq!(f.step(0.0, 0.1), ERROR, "the instance stays in Error");
+}
+
+#[test]
+fn model_warnings_and_discards_reach_the_host() {
+    let f = Fmu2::new();
+    unsafe { fmi2::set_debug_logging::<Lag>(f.c, 1, 0, null()) };
+    f.init();
+    f.set(U, 777.0);
+    assert_eq!(f.step(0.0, 0.1), WARNING);
+    assert!(f.log.iter().any(|l| l.0 == WARNING && l.1 == "logStatusWarning" && l.2 == "u is suspicious"));
+    f.set(U, -999.0);
+    assert_eq!(f.step(0.1, 0.1), DISCARD);
+    assert_eq!(f.step(0.1, 0.1), ERROR, "after Discard FMI 2.0 is in stepFailed: no doStep");
+}
+
+#[test]
+fn debug_logging_categories_filter_messages() {
+    let f = Fmu2::new();
+    let cat = c"logStatusWarning".as_ptr();
+    unsafe { assert_eq!(fmi2::set_debug_logging::<Lag>(f.c, 1, 1, &cat), OK) };
+    f.init();
+    f.set(U, 777.0);
+    f.step(0.0, 0.1);
+    assert_eq!(f.log.len(), 1);
+    let unknown = c"logNothing".as_ptr();
+    unsafe { assert_eq!(fmi2::set_debug_logging::<Lag>(f.c, 1, 1, &unknown), ERROR) };
+    assert!(f.last_message().contains("unknown log category `logNothing`"));
+}
+
+#[test]
+fn messages_with_percent_signs_survive_a_formatting_host() {
+    let f = Fmu2::new();
+    let cat = c"log%d".as_ptr();
+    unsafe { assert_eq!(fmi2::set_debug_logging::<Lag>(f.c, 1, 1, &cat), ERROR) };
+    // The FMI 2.0 message is a printf format: the % is doubled so a formatting host prints
+    // `log%d` and never reads a vararg that is not there.
+    assert!(f.last_message().contains("unknown log category `log%%d`"), "{}", f.last_message());
+    // FMI 3.0 messages are plain text.
+    let g = Fmu3::new(null());
+    unsafe { assert_eq!(fmi3::set_debug_logging::<Lag>(g.i, true, 1, &cat), ERROR) };
+    assert!(g.last_message().contains("unknown log category `log%d`"), "{}", g.last_message());
+}
+
+#[test]
+fn save_run_restore_rerun_is_identical() {
+    let f = Fmu2::new();
+    f.init();
+    f.set(U, 1.0);
+    for k in 0..10 {
+        f.step(k as f64 * 0.01, 0.01);
+    }
+    let mut state: *mut c_void = null_mut();
+    unsafe { assert_eq!(fmi2::get_fmu_state::<Lag>(f.c, &mut state), OK) };
+    let mut first = Vec::new();
+    for k in 10..30 {
+        f.step(k as f64 * 0.01, 0.01);
+        first.push(f.get(Y));
+    }
+    unsafe { assert_eq!(fmi2::set_fmu_state::<Lag>(f.c, state), OK) };
+    assert!((f.get(fmu_export::TIME_VR) - 0.1).abs() < 1e-12);
+    let mut second = Vec::new();
+    for k in 10..30 {
+        f.step(k as f64 * 0.01, 0.01);
+        second.push(f.get(Y));
+    }
+    assert_eq!(first, second);
+
+    // Serialize, deserialize into a fresh state, restore: same again.
+    let mut size = 0usize;
+    unsafe {
+        assert_eq!(fmi2::serialized_fmu_state_size::<Lag>(f.c, state, &mut size), OK);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(fmi2::serialize_fmu_state::<Lag>(f.c, state, bytes.as_mut_ptr().cast(), size), OK);
+        let mut restored: *mut c_void = null_mut();
+        assert_eq!(fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut restored), OK);
+        assert_eq!(fmi2::set_fmu_state::<Lag>(f.c, restored), OK);
+        let mut third = Vec::new();
+        for k in 10..30 {
+            f.step(k as f64 * 0.01, 0.01);
+            third.push(f.get(Y));
+        }
+        assert_eq!(first, third);
+        // A state whose build tag differs is rejected, not misread.
+        bytes[12] ^= 0xff;
+        let mut other: *mut c_void = null_mut();
+        assert_eq!(fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut other), ERROR);
+        assert!(f.last_message().contains("incompatible build"), "{}", f.last_message());
+        assert!(other.is_null());
+        assert_eq!(fmi2::reset::<Lag>(f.c), OK);
+        assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut restored), OK);
+        assert!(restored.is_null());
+        assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut state), OK);
+        // Freeing NULL is allowed.
+        assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut state), OK);
+    }
+}
+
+#[test]
+fn instances_are_independent() {
+    let a = Fmu2::new();
+    let b = Fmu2::new();
+    a.init();
+    b.init();
+    a.set(U, 1.0);
+    b.set(U, -1.0);
+    a.step(0.0, 0.1);
+    b.step(0.0, 0.1);
+    assert!((a.get(Y) + b.get(Y)).abs() < 1e-15);
+    assert!(a.get(Y) > 0.5);
+}
+
+#[test]
+fn strings_booleans_and_enumerations_round_trip() {
+    let f = Fmu2::new();
+    unsafe {
+        let s = c"renamed".as_ptr();
+        assert_eq!(fmi2::set_string::<Lag>(f.c, &LABEL, 1, &s), OK);
+        let two: c_int = 2;
+        assert_eq!(fmi2::set_integer::<Lag>(f.c, &SHAPE_VR, 1, &two), OK);
+    }
+    f.init();
+    unsafe {
+        let mut p: *const c_char = null();
+        assert_eq!(fmi2::get_string::<Lag>(f.c, &LABEL, 1, &mut p), OK);
+        assert_eq!(CStr::from_ptr(p).to_str().unwrap(), "renamed");
+        let mut e: c_int = 0;
+        assert_eq!(fmi2::get_integer::<Lag>(f.c, &SHAPE_VR, 1, &mut e), OK);
+        assert_eq!(e, 2);
+        let mut b: c_int = 0;
+        assert_eq!(fmi2::get_boolean::<Lag>(f.c, &ENABLED, 1, &mut b), OK);
+        assert_eq!(b, 1);
+        // Reading a Real through GetInteger names the variable.
+        assert_eq!(fmi2::get_integer::<Lag>(f.c, &Y, 1, &mut e), ERROR);
+    }
+    assert!(f.last_message().contains("value reference 3 is `y`, a Float64 variable"), "{}", f.last_message());
+}
+
+// ------------------------------------------------------------------------------ FMI 3.0
+
+struct Fmu3 {
+    i: *mut c_void,
+    log: Box<Log>,
+}
+
+impl Fmu3 {
+    fn new(resource_path: *const c_char) -> Fmu3 {
+        let mut log = Box::new(Log::new());
+        let env = &mut *log as *mut Log as *mut c_void;
+        let i = unsafe {
+            fmi3::instantiate_co_simulation::<Lag>(
+                c"lag3".as_ptr(),
+                c"{lag-test-1}".as_ptr(),
+                resource_path,
+                false,
+                false,
+                false,
+                false,
+                null(),
+                0,
+                env,
+                Some(log3),
+                null_mut(),
+            )
+        };
+        assert!(!i.is_null());
+        Fmu3 { i, log }
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(fmi3::enter_initialization_mode::<Lag>(self.i, false, 0.0, 0.0, false, 0.0), OK);
+            assert_eq!(fmi3::exit_initialization_mode::<Lag>(self.i), OK);
+        }
+    }
+    fn step(&self, t: f64, h: f64) -> (c_int, bool, f64) {
+        let (mut ev, mut term, mut early, mut last) = (true, true, true, f64::NAN);
+        let s = unsafe { fmi3::do_step::<Lag>(self.i, t, h, true, &mut ev, &mut term, &mut early, &mut last) };
+        assert!(!ev && !early);
+        (s, term, last)
+    }
+    fn last_message(&self) -> String {
+        self.log.last().map(|l| l.2.clone()).unwrap_or_default()
+    }
+}
+
+impl Drop for Fmu3 {
+    fn drop(&mut self) {
+        unsafe { fmi3::free_instance::<Lag>(self.i) }
+    }
+}
+
+#[test]
+fn fmi3_runs_with_a_null_resource_path() {
+    let f = Fmu3::new(null());
+    f.init();
+    let u = 1.0;
+    unsafe { assert_eq!(fmi3::set_float64::<Lag>(f.i, &U, 1, &u, 1), OK) };
+    for k in 0..100 {
+        let (s, term, last) = f.step(k as f64 * 0.01, 0.01);
+        assert_eq!((s, term), (OK, false));
+        assert!((last - (k + 1) as f64 * 0.01).abs() < 1e-12);
+    }
+    let mut y = 0.0;
+    unsafe { assert_eq!(fmi3::get_float64::<Lag>(f.i, &Y, 1, &mut y, 1), OK) };
+    assert!((y - (1.0 - (-10.0f64).exp())).abs() < 1e-9);
+    // Enumerations go through Int64 in FMI 3.0; Int32 through Int32.
+    let mut e = 0i64;
+    let mut n = 0i32;
+    unsafe {
+        assert_eq!(fmi3::get_int64::<Lag>(f.i, &SHAPE_VR, 1, &mut e, 1), OK);
+        assert_eq!(fmi3::get_int32::<Lag>(f.i, &STEPS, 1, &mut n, 1), OK);
+    }
+    assert_eq!((e, n), (1, 100));
+}
+
+#[test]
+fn fmi3_checks_array_lengths_and_types() {
+    let f = Fmu3::new(c"/nonexistent/resources/".as_ptr());
+    f.init();
+    let mut v = [0.0; 2];
+    let vrs = [Y, GAIN_OUT];
+    unsafe { assert_eq!(fmi3::get_float64::<Lag>(f.i, vrs.as_ptr(), 2, v.as_mut_ptr(), 1), ERROR) };
+    assert!(f.last_message().contains("nValues = 1 but nValueReferences = 2"), "{}", f.last_message());
+    let f = Fmu3::new(null());
+    f.init();
+    let mut n = 0i32;
+    unsafe { assert_eq!(fmi3::get_int32::<Lag>(f.i, &SHAPE_VR, 1, &mut n, 1), ERROR) };
+    assert!(f.last_message().contains("`shape`, a Enumeration variable"), "{}", f.last_message());
+}
+
+#[test]
+fn fmi3_unsupported_interfaces_say_why() {
+    let f = Fmu3::new(null());
+    unsafe { assert_eq!(fmi3::unsupported::<Lag>(f.i, "fmi3EnterEventMode", "this FMU has no Event Mode"), ERROR) };
+    assert!(f.last_message().contains("no Event Mode"));
+    let mut log = Log::new();
+    let i = unsafe {
+        fmi3::instantiate_unsupported::<Lag>("fmi3InstantiateModelExchange", Some(log3), &mut log as *mut Log as *mut c_void)
+    };
+    assert!(i.is_null());
+    assert!(log[0].2.contains("only the Co-Simulation interface"));
+    let f = Fmu3::new(null());
+    f.init();
+    unsafe { assert_eq!(fmi3::enter_step_mode::<Lag>(f.i), ERROR) };
+}
+
+#[test]
+fn fmi3_reports_dependencies_and_state_round_trip() {
+    let f = Fmu3::new(null());
+    f.init();
+    let mut n = 99usize;
+    unsafe {
+        assert_eq!(fmi3::get_number_of_variable_dependencies::<Lag>(f.i, GAIN_OUT, &mut n), OK);
+        assert_eq!(n, 1);
+        let (mut ed, mut ind, mut ei, mut kind) = (9usize, 0u32, 9usize, 0 as c_int);
+        assert_eq!(fmi3::get_variable_dependencies::<Lag>(f.i, GAIN_OUT, &mut ed, &mut ind, &mut ei, &mut kind, 1), OK);
+        assert_eq!((ind, kind), (U, 5));
+        assert_eq!(fmi3::get_number_of_variable_dependencies::<Lag>(f.i, Y, &mut n), OK);
+        assert_eq!(n, 0);
+    }
+    let u = 2.0;
+    unsafe { fmi3::set_float64::<Lag>(f.i, &U, 1, &u, 1) };
+    f.step(0.0, 0.05);
+    let mut s: *mut c_void = null_mut();
+    unsafe { assert_eq!(fmi3::get_fmu_state::<Lag>(f.i, &mut s), OK) };
+    f.step(0.05, 0.05);
+    let mut y1 = 0.0;
+    unsafe { fmi3::get_float64::<Lag>(f.i, &Y, 1, &mut y1, 1) };
+    unsafe { assert_eq!(fmi3::set_fmu_state::<Lag>(f.i, s), OK) };
+    f.step(0.05, 0.05);
+    let mut y2 = 0.0;
+    unsafe { fmi3::get_float64::<Lag>(f.i, &Y, 1, &mut y2, 1) };
+    assert_eq!(y1, y2);
+    unsafe {
+        assert_eq!(fmi3::free_fmu_state::<Lag>(f.i, &mut s), OK);
+        assert!(s.is_null());
+    }
+}
+
+#[test]
+fn fmi3_step_mismatched_time_is_an_error() {
+    let f = Fmu3::new(null());
+    f.init();
+    let (s, _, _) = f.step(0.5, 0.1);
+    assert_eq!(s, ERROR);
+    assert!(f.last_message().contains("does not match the FMU's time 0"), "{}", f.last_message());
+}
