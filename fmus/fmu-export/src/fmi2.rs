@@ -154,7 +154,13 @@ pub unsafe fn instantiate<M: FmuModel>(
         // SAFETY: strings from the host.
         let name = unsafe { str_arg(instance_name) };
         let Some(name) = name.filter(|n| !n.is_empty()) else {
-            unsafe { log_raw(functions, instance_name, "fmi2Instantiate: instanceName is NULL or empty") };
+            unsafe {
+                log_raw(
+                    functions,
+                    instance_name,
+                    "fmi2Instantiate: instanceName is NULL or empty",
+                )
+            };
             return std::ptr::null_mut();
         };
         if fmu_type != FMI2_CO_SIMULATION {
@@ -256,7 +262,9 @@ pub unsafe fn setup_experiment<M: FmuModel>(
                 return s;
             }
             if !start_time.is_finite() {
-                return inst.fail(&format!("fmi2SetupExperiment: startTime = {start_time} is not finite"));
+                return inst.fail(&format!(
+                    "fmi2SetupExperiment: startTime = {start_time} is not finite"
+                ));
             }
             inst.time = start_time;
             inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
@@ -289,7 +297,11 @@ pub unsafe fn exit_initialization_mode<M: FmuModel>(c: Fmi2Component) -> Fmi2Sta
 /// # Safety
 /// FMI 2.0 contract.
 pub unsafe fn terminate<M: FmuModel>(c: Fmi2Component) -> Fmi2Status {
-    unsafe { with_instance::<M>(c, CS, "fmi2Terminate", |inst| inst.terminate("fmi2Terminate")) as Fmi2Status }
+    unsafe {
+        with_instance::<M>(c, CS, "fmi2Terminate", |inst| {
+            inst.terminate("fmi2Terminate")
+        }) as Fmi2Status
+    }
 }
 
 /// # Safety
@@ -329,9 +341,14 @@ macro_rules! getter {
     };
 }
 
-getter!(get_real, "fmi2GetReal", f64, |inst, vr| inst.get_f64("fmi2GetReal", vr));
+getter!(get_real, "fmi2GetReal", f64, |inst, vr| inst
+    .get_f64("fmi2GetReal", vr));
 getter!(get_integer, "fmi2GetInteger", c_int, |inst, vr| inst
-    .get_i32("fmi2GetInteger", vr, &[VarType::Int32, VarType::Enumeration]));
+    .get_i32(
+        "fmi2GetInteger",
+        vr,
+        &[VarType::Int32, VarType::Enumeration]
+    ));
 getter!(get_boolean, "fmi2GetBoolean", Fmi2Boolean, |inst, vr| inst
     .get_bool("fmi2GetBoolean", vr)
     .map(|b| b as Fmi2Boolean));
@@ -398,7 +415,9 @@ macro_rules! setter {
     };
 }
 
-setter!(set_real, "fmi2SetReal", f64, &[VarType::Float64], |x| SetValue::F64(x));
+setter!(set_real, "fmi2SetReal", f64, &[VarType::Float64], |x| {
+    SetValue::F64(x)
+});
 setter!(
     set_integer,
     "fmi2SetInteger",
@@ -406,7 +425,13 @@ setter!(
     &[VarType::Int32, VarType::Enumeration],
     |x| SetValue::I32(x)
 );
-setter!(set_boolean, "fmi2SetBoolean", Fmi2Boolean, &[VarType::Boolean], |x| SetValue::Bool(x != 0));
+setter!(
+    set_boolean,
+    "fmi2SetBoolean",
+    Fmi2Boolean,
+    &[VarType::Boolean],
+    |x| SetValue::Bool(x != 0)
+);
 
 /// # Safety
 /// FMI 2.0 contract.
@@ -430,7 +455,9 @@ pub unsafe fn set_string<M: FmuModel>(
                         "fmi2SetString: the value for value reference {r} is NULL or not UTF-8"
                     ));
                 };
-                if let Err(st) = inst.set_value("fmi2SetString", r, &[VarType::String], SetValue::Str(s)) {
+                if let Err(st) =
+                    inst.set_value("fmi2SetString", r, &[VarType::String], SetValue::Str(s))
+                {
                     return st;
                 }
             }
@@ -449,8 +476,11 @@ pub unsafe fn do_step<M: FmuModel>(
 ) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2DoStep", |inst| {
-            let (status, result) =
-                inst.do_step("fmi2DoStep", current_communication_point, communication_step_size);
+            let (status, result) = inst.do_step(
+                "fmi2DoStep",
+                current_communication_point,
+                communication_step_size,
+            );
             match result {
                 StepResult::Complete => status,
                 // FMI 2.0 signals "stop the simulation" as Discard + fmi2Terminated status.
@@ -478,7 +508,11 @@ pub unsafe fn cancel_step<M: FmuModel>(c: Fmi2Component) -> Fmi2Status {
 
 /// # Safety
 /// FMI 2.0 contract.
-pub unsafe fn get_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value: *mut Fmi2Status) -> Fmi2Status {
+pub unsafe fn get_status<M: FmuModel>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetStatus", |inst| {
             if value.is_null() {
@@ -489,8 +523,12 @@ pub unsafe fn get_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value: *mut
                     *value = Status::Ok as Fmi2Status;
                     Status::Ok
                 }
-                FMI2_PENDING_STATUS => inst.fail("fmi2GetStatus(fmi2PendingStatus): no asynchronous step is pending"),
-                _ => inst.fail(&format!("fmi2GetStatus: status kind {kind} is not an fmi2Status query")),
+                FMI2_PENDING_STATUS => {
+                    inst.fail("fmi2GetStatus(fmi2PendingStatus): no asynchronous step is pending")
+                }
+                _ => inst.fail(&format!(
+                    "fmi2GetStatus: status kind {kind} is not an fmi2Status query"
+                )),
             }
         }) as Fmi2Status
     }
@@ -498,7 +536,11 @@ pub unsafe fn get_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value: *mut
 
 /// # Safety
 /// FMI 2.0 contract.
-pub unsafe fn get_real_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value: *mut f64) -> Fmi2Status {
+pub unsafe fn get_real_status<M: FmuModel>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetRealStatus", |inst| {
             if value.is_null() {
@@ -516,17 +558,27 @@ pub unsafe fn get_real_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value:
 
 /// # Safety
 /// FMI 2.0 contract.
-pub unsafe fn get_integer_status<M: FmuModel>(c: Fmi2Component, kind: c_int, _value: *mut c_int) -> Fmi2Status {
+pub unsafe fn get_integer_status<M: FmuModel>(
+    c: Fmi2Component,
+    kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetIntegerStatus", |inst| {
-            inst.fail(&format!("fmi2GetIntegerStatus: status kind {kind} has no integer value"))
+            inst.fail(&format!(
+                "fmi2GetIntegerStatus: status kind {kind} has no integer value"
+            ))
         }) as Fmi2Status
     }
 }
 
 /// # Safety
 /// FMI 2.0 contract.
-pub unsafe fn get_boolean_status<M: FmuModel>(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn get_boolean_status<M: FmuModel>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetBooleanStatus", |inst| {
             if value.is_null() {
@@ -544,7 +596,11 @@ pub unsafe fn get_boolean_status<M: FmuModel>(c: Fmi2Component, kind: c_int, val
 
 /// # Safety
 /// FMI 2.0 contract.
-pub unsafe fn get_string_status<M: FmuModel>(c: Fmi2Component, kind: c_int, _value: *mut *const c_char) -> Fmi2Status {
+pub unsafe fn get_string_status<M: FmuModel>(
+    c: Fmi2Component,
+    kind: c_int,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetStringStatus", |inst| {
             inst.fail(&format!("fmi2GetStringStatus: status kind {kind} has no string value (no asynchronous steps)"))
@@ -597,7 +653,9 @@ pub unsafe fn get_directional_derivative<M: FmuModel>(
 ) -> Fmi2Status {
     unsafe {
         with_instance::<M>(c, CS, "fmi2GetDirectionalDerivative", |inst| {
-            inst.fail("fmi2GetDirectionalDerivative: providesDirectionalDerivative is false for this FMU")
+            inst.fail(
+                "fmi2GetDirectionalDerivative: providesDirectionalDerivative is false for this FMU",
+            )
         }) as Fmi2Status
     }
 }

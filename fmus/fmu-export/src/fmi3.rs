@@ -5,8 +5,8 @@
 
 use crate::guard::{contain, with_instance};
 use crate::instance::{
-    Fmi3LogMessage, Instance, Logger, SetValue, Standard, Status, describe_bad_handle,
-    free_handle, instance_mut, new_handle,
+    Fmi3LogMessage, Instance, Logger, SetValue, Standard, Status, describe_bad_handle, free_handle,
+    instance_mut, new_handle,
 };
 use crate::model::{FmuModel, StepResult};
 use crate::variables::{Causality, VarType};
@@ -56,7 +56,14 @@ unsafe fn log_raw(cb: Option<Fmi3LogMessage>, env: *mut c_void, message: &str) {
     if let Some(cb) = cb {
         let msg = std::ffi::CString::new(message.replace('\0', " ")).unwrap_or_default();
         // SAFETY: host callback, valid strings.
-        unsafe { cb(env, Status::Error as c_int, c"logStatusError".as_ptr(), msg.as_ptr()) };
+        unsafe {
+            cb(
+                env,
+                Status::Error as c_int,
+                c"logStatusError".as_ptr(),
+                msg.as_ptr(),
+            )
+        };
     }
 }
 
@@ -77,37 +84,44 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
     log_message: Option<Fmi3LogMessage>,
     _intermediate_update: *mut c_void,
 ) -> Fmi3Instance {
-    contain("fmi3InstantiateCoSimulation", std::ptr::null_mut(), || unsafe {
-        let Some(name) = str_arg(instance_name).filter(|n| !n.is_empty()) else {
-            log_raw(
-                log_message,
-                instance_environment,
-                "fmi3InstantiateCoSimulation: instanceName is NULL or empty",
-            );
-            return std::ptr::null_mut();
-        };
-        let token = str_arg(instantiation_token);
-        if token != Some(M::INSTANTIATION_TOKEN) {
-            log_raw(
-                log_message,
-                instance_environment,
-                &format!(
-                    "fmi3InstantiateCoSimulation: instantiationToken {:?} does not match this \
+    contain(
+        "fmi3InstantiateCoSimulation",
+        std::ptr::null_mut(),
+        || unsafe {
+            let Some(name) = str_arg(instance_name).filter(|n| !n.is_empty()) else {
+                log_raw(
+                    log_message,
+                    instance_environment,
+                    "fmi3InstantiateCoSimulation: instanceName is NULL or empty",
+                );
+                return std::ptr::null_mut();
+            };
+            let token = str_arg(instantiation_token);
+            if token != Some(M::INSTANTIATION_TOKEN) {
+                log_raw(
+                    log_message,
+                    instance_environment,
+                    &format!(
+                        "fmi3InstantiateCoSimulation: instantiationToken {:?} does not match this \
                      binary's {:?} (modelDescription.xml and binary are from different builds)",
-                    token.unwrap_or("<NULL>"),
-                    M::INSTANTIATION_TOKEN
-                ),
-            );
-            return std::ptr::null_mut();
-        }
-        // resourcePath may be NULL (FMI 3.0 §2.3.1): the model then has no resources.
-        let resource_dir = str_arg(resource_path).map(PathBuf::from);
-        let logger = Logger::Fmi3 {
-            callback: log_message,
-            env: instance_environment,
-        };
-        new_handle(SE, Instance::<M>::new(name, logger, logging_on, resource_dir))
-    })
+                        token.unwrap_or("<NULL>"),
+                        M::INSTANTIATION_TOKEN
+                    ),
+                );
+                return std::ptr::null_mut();
+            }
+            // resourcePath may be NULL (FMI 3.0 §2.3.1): the model then has no resources.
+            let resource_dir = str_arg(resource_path).map(PathBuf::from);
+            let logger = Logger::Fmi3 {
+                callback: log_message,
+                env: instance_environment,
+            };
+            new_handle(
+                SE,
+                Instance::<M>::new(name, logger, logging_on, resource_dir),
+            )
+        },
+    )
 }
 
 /// Model Exchange / Scheduled Execution instantiation: not offered; logs why.
@@ -267,6 +281,7 @@ unsafe fn get_values<M: FmuModel, T>(
 }
 
 /// Shared body of the scalar setters.
+#[allow(clippy::too_many_arguments)]
 unsafe fn set_values<M: FmuModel, T: Copy>(
     instance: Fmi3Instance,
     function: &'static str,
@@ -445,9 +460,16 @@ pub unsafe fn set_float64<M: FmuModel>(
     nv: usize,
 ) -> Fmi3Status {
     unsafe {
-        set_values::<M, f64>(i, "fmi3SetFloat64", vr, nvr, v, nv, &[VarType::Float64], |x| {
-            Some(SetValue::F64(x))
-        })
+        set_values::<M, f64>(
+            i,
+            "fmi3SetFloat64",
+            vr,
+            nvr,
+            v,
+            nv,
+            &[VarType::Float64],
+            |x| Some(SetValue::F64(x)),
+        )
     }
 }
 
@@ -502,9 +524,16 @@ pub unsafe fn set_boolean<M: FmuModel>(
     nv: usize,
 ) -> Fmi3Status {
     unsafe {
-        set_values::<M, bool>(i, "fmi3SetBoolean", vr, nvr, v, nv, &[VarType::Boolean], |x| {
-            Some(SetValue::Bool(x))
-        })
+        set_values::<M, bool>(
+            i,
+            "fmi3SetBoolean",
+            vr,
+            nvr,
+            v,
+            nv,
+            &[VarType::Boolean],
+            |x| Some(SetValue::Bool(x)),
+        )
     }
 }
 
@@ -539,18 +568,23 @@ pub unsafe fn get_number_of_variable_dependencies<M: FmuModel>(
     n: *mut usize,
 ) -> Fmi3Status {
     unsafe {
-        with_instance::<M>(instance, SE, "fmi3GetNumberOfVariableDependencies", |inst| {
-            if n.is_null() {
-                return inst.fail("fmi3GetNumberOfVariableDependencies: nDependencies is NULL");
-            }
-            match dependencies(inst, "fmi3GetNumberOfVariableDependencies", vr) {
-                Ok(d) => {
-                    *n = d.len();
-                    Status::Ok
+        with_instance::<M>(
+            instance,
+            SE,
+            "fmi3GetNumberOfVariableDependencies",
+            |inst| {
+                if n.is_null() {
+                    return inst.fail("fmi3GetNumberOfVariableDependencies: nDependencies is NULL");
                 }
-                Err(s) => s,
-            }
-        }) as Fmi3Status
+                match dependencies(inst, "fmi3GetNumberOfVariableDependencies", vr) {
+                    Ok(d) => {
+                        *n = d.len();
+                        Status::Ok
+                    }
+                    Err(s) => s,
+                }
+            },
+        ) as Fmi3Status
     }
 }
 

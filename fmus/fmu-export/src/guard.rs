@@ -66,4 +66,3 @@ pub(crate) fn contain<T>(function: &'static str, fallback: T, body: impl FnOnce(
         }
     }
 }
-

@@ -286,10 +286,12 @@ impl<M: FmuModel> Instance<M> {
             return s;
         }
         if !start_time.is_finite() {
-            return self.fail(&format!("{function}: startTime = {start_time} is not finite"));
+            return self.fail(&format!(
+                "{function}: startTime = {start_time} is not finite"
+            ));
         }
         if let Some(stop) = stop_time
-            && !(stop >= start_time)
+            && (stop.is_nan() || stop < start_time)
         {
             return self.fail(&format!(
                 "{function}: stopTime = {stop} is before startTime = {start_time}"
@@ -348,7 +350,7 @@ impl<M: FmuModel> Instance<M> {
         if let Err(s) = self.require(function, &[Mode::StepMode]) {
             return (s, StepResult::Discard);
         }
-        if !(h > 0.0) || !h.is_finite() {
+        if h.is_nan() || h <= 0.0 || !h.is_finite() {
             return (
                 self.fail(&format!(
                     "{function}: communicationStepSize = {h} must be positive and finite"
@@ -566,7 +568,12 @@ impl<M: FmuModel> Instance<M> {
                 set(&mut self.model, x);
             }
             (Access::Int32 { set: Some(set), .. }, SetValue::I32(x)) => set(&mut self.model, x),
-            (Access::Enumeration { ty, set: Some(set), .. }, SetValue::I32(x)) => {
+            (
+                Access::Enumeration {
+                    ty, set: Some(set), ..
+                },
+                SetValue::I32(x),
+            ) => {
                 if !ty.contains(x) {
                     let msg = enum_error(v, ty, x);
                     return Err(self.fail(&format!("{function}: {msg}")));
@@ -909,4 +916,3 @@ impl<M: FmuModel> Instance<M> {
         Box::into_raw(Box::new(state)).cast()
     }
 }
-

@@ -30,6 +30,7 @@ pub mod fmi3;
 mod guard;
 pub mod instance;
 pub mod model;
+pub mod reference;
 pub mod variables;
 pub mod xml;
 
@@ -38,3 +39,16 @@ pub use model::{
     Context, DefaultExperiment, FmuModel, LogCategory, ModelError, ParamError, StepResult,
 };
 pub use variables::{Access, Causality, EnumType, Initial, VarType, Variability, Variable};
+
+/// Write every `Some` override into `params` through the matching field accessor.
+pub fn apply_overrides<P>(
+    params: &mut P,
+    fields: &[fn(&mut P) -> &mut f64],
+    overrides: &[Option<f64>],
+) {
+    for (field, value) in fields.iter().zip(overrides) {
+        if let Some(v) = value {
+            *field(params) = *v;
+        }
+    }
+}

@@ -109,6 +109,14 @@ pub enum Access<M: 'static> {
     },
 }
 
+// Manual impls: a derive would demand `M: Clone`, but only function pointers are copied.
+impl<M: 'static> Clone for Access<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M: 'static> Copy for Access<M> {}
+
 /// The FMI base type of a variable, as the getters/setters see it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
@@ -160,6 +168,13 @@ pub struct Variable<M: 'static> {
     pub access: Access<M>,
 }
 
+impl<M: 'static> Clone for Variable<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M: 'static> Copy for Variable<M> {}
+
 impl<M: 'static> Variable<M> {
     const fn new(name: &'static str, vr: u32, access: Access<M>) -> Self {
         Variable {
@@ -203,14 +218,24 @@ impl<M: 'static> Variable<M> {
     /// because the table is a `static` evaluated in const context).
     pub const fn set_f64(mut self, set: fn(&mut M, f64)) -> Self {
         match self.access {
-            Access::Float64 { get, .. } => self.access = Access::Float64 { get, set: Some(set) },
+            Access::Float64 { get, .. } => {
+                self.access = Access::Float64 {
+                    get,
+                    set: Some(set),
+                }
+            }
             _ => panic!("set_f64 on a variable that is not Float64"),
         }
         self
     }
     pub const fn set_i32(mut self, set: fn(&mut M, i32)) -> Self {
         match self.access {
-            Access::Int32 { get, .. } => self.access = Access::Int32 { get, set: Some(set) },
+            Access::Int32 { get, .. } => {
+                self.access = Access::Int32 {
+                    get,
+                    set: Some(set),
+                }
+            }
             Access::Enumeration { ty, get, .. } => {
                 self.access = Access::Enumeration {
                     ty,
@@ -224,14 +249,24 @@ impl<M: 'static> Variable<M> {
     }
     pub const fn set_bool(mut self, set: fn(&mut M, bool)) -> Self {
         match self.access {
-            Access::Boolean { get, .. } => self.access = Access::Boolean { get, set: Some(set) },
+            Access::Boolean { get, .. } => {
+                self.access = Access::Boolean {
+                    get,
+                    set: Some(set),
+                }
+            }
             _ => panic!("set_bool on a variable that is not Boolean"),
         }
         self
     }
     pub const fn set_str(mut self, set: fn(&mut M, &str)) -> Self {
         match self.access {
-            Access::String { get, .. } => self.access = Access::String { get, set: Some(set) },
+            Access::String { get, .. } => {
+                self.access = Access::String {
+                    get,
+                    set: Some(set),
+                }
+            }
             _ => panic!("set_str on a variable that is not String"),
         }
         self
@@ -262,8 +297,9 @@ impl<M: 'static> Variable<M> {
         self.variability = Variability::Discrete;
         self
     }
+    /// The variable's unit; `""` means dimensionless (no unit attribute).
     pub const fn unit(mut self, unit: &'static str) -> Self {
-        self.unit = Some(unit);
+        self.unit = if unit.is_empty() { None } else { Some(unit) };
         self
     }
     pub const fn describe(mut self, description: &'static str) -> Self {
@@ -342,29 +378,121 @@ pub struct UnitInfo {
 /// The units exocosim models use. A model naming a unit not listed here fails the
 /// modelDescription consistency test and the packaging step.
 pub static UNITS: &[UnitInfo] = &[
-    UnitInfo { name: "s", exponents: [0, 0, 1, 0, 0, 0, 0, 0], display: Some(("ms", 1e3)) },
-    UnitInfo { name: "Hz", exponents: [0, 0, -1, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "rad", exponents: [0, 0, 0, 0, 0, 0, 0, 1], display: Some(("deg", 57.295_779_513_082_32)) },
-    UnitInfo { name: "rad/s", exponents: [0, 0, -1, 0, 0, 0, 0, 1], display: Some(("rpm", 9.549_296_585_513_72)) },
-    UnitInfo { name: "rad/s2", exponents: [0, 0, -2, 0, 0, 0, 0, 1], display: None },
-    UnitInfo { name: "m", exponents: [0, 1, 0, 0, 0, 0, 0, 0], display: Some(("mm", 1e3)) },
-    UnitInfo { name: "m/s", exponents: [0, 1, -1, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "kg", exponents: [1, 0, 0, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "kg.m2", exponents: [1, 2, 0, 0, 0, 0, 0, 0], display: Some(("g.cm2", 1e7)) },
-    UnitInfo { name: "N", exponents: [1, 1, -2, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "N.m", exponents: [1, 2, -2, 0, 0, 0, 0, 0], display: Some(("mN.m", 1e3)) },
-    UnitInfo { name: "N.m/rad", exponents: [1, 2, -2, 0, 0, 0, 0, -1], display: None },
-    UnitInfo { name: "N.m.s/rad", exponents: [1, 2, -1, 0, 0, 0, 0, -1], display: None },
-    UnitInfo { name: "N.m/A", exponents: [1, 2, -2, -1, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "V.s/rad", exponents: [1, 2, -2, -1, 0, 0, 0, -1], display: None },
-    UnitInfo { name: "A", exponents: [0, 0, 0, 1, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "V", exponents: [1, 2, -3, -1, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "Ohm", exponents: [1, 2, -3, -2, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "H", exponents: [1, 2, -2, -2, 0, 0, 0, 0], display: Some(("mH", 1e3)) },
-    UnitInfo { name: "W", exponents: [1, 2, -3, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "J", exponents: [1, 2, -2, 0, 0, 0, 0, 0], display: None },
-    UnitInfo { name: "K", exponents: [0, 0, 0, 0, 1, 0, 0, 0], display: None },
-    UnitInfo { name: "m/s2", exponents: [0, 1, -2, 0, 0, 0, 0, 0], display: None },
+    UnitInfo {
+        name: "s",
+        exponents: [0, 0, 1, 0, 0, 0, 0, 0],
+        display: Some(("ms", 1e3)),
+    },
+    UnitInfo {
+        name: "Hz",
+        exponents: [0, 0, -1, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "rad",
+        exponents: [0, 0, 0, 0, 0, 0, 0, 1],
+        display: Some(("deg", 57.295_779_513_082_32)),
+    },
+    UnitInfo {
+        name: "rad/s",
+        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
+        display: Some(("rpm", 9.549_296_585_513_72)),
+    },
+    UnitInfo {
+        name: "rad/s2",
+        exponents: [0, 0, -2, 0, 0, 0, 0, 1],
+        display: None,
+    },
+    UnitInfo {
+        name: "m",
+        exponents: [0, 1, 0, 0, 0, 0, 0, 0],
+        display: Some(("mm", 1e3)),
+    },
+    UnitInfo {
+        name: "m/s",
+        exponents: [0, 1, -1, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "kg",
+        exponents: [1, 0, 0, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "kg.m2",
+        exponents: [1, 2, 0, 0, 0, 0, 0, 0],
+        display: Some(("g.cm2", 1e7)),
+    },
+    UnitInfo {
+        name: "N",
+        exponents: [1, 1, -2, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "N.m",
+        exponents: [1, 2, -2, 0, 0, 0, 0, 0],
+        display: Some(("mN.m", 1e3)),
+    },
+    UnitInfo {
+        name: "N.m/rad",
+        exponents: [1, 2, -2, 0, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        name: "N.m.s/rad",
+        exponents: [1, 2, -1, 0, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        name: "N.m/A",
+        exponents: [1, 2, -2, -1, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "V.s/rad",
+        exponents: [1, 2, -2, -1, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        name: "A",
+        exponents: [0, 0, 0, 1, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "V",
+        exponents: [1, 2, -3, -1, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "Ohm",
+        exponents: [1, 2, -3, -2, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "H",
+        exponents: [1, 2, -2, -2, 0, 0, 0, 0],
+        display: Some(("mH", 1e3)),
+    },
+    UnitInfo {
+        name: "W",
+        exponents: [1, 2, -3, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "J",
+        exponents: [1, 2, -2, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "K",
+        exponents: [0, 0, 0, 0, 1, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "m/s2",
+        exponents: [0, 1, -2, 0, 0, 0, 0, 0],
+        display: None,
+    },
 ];
 
 pub fn unit_info(name: &str) -> Option<&'static UnitInfo> {

@@ -92,7 +92,12 @@ fn unit_definitions(out: &mut String, units: &[&str]) {
         let _ = writeln!(out, "    <Unit name=\"{}\">", esc(name));
         let _ = writeln!(out, "      <BaseUnit{base}/>");
         if let Some((d, f)) = info.display {
-            let _ = writeln!(out, "      <DisplayUnit name=\"{}\" factor=\"{}\"/>", esc(d), real(f));
+            let _ = writeln!(
+                out,
+                "      <DisplayUnit name=\"{}\" factor=\"{}\"/>",
+                esc(d),
+                real(f)
+            );
         }
         out.push_str("    </Unit>\n");
     }
@@ -113,11 +118,7 @@ fn log_categories(out: &mut String) {
 }
 
 fn common_attrs<M>(v: &Variable<M>) -> String {
-    let mut a = format!(
-        "name=\"{}\" valueReference=\"{}\"",
-        esc(v.name),
-        v.vr
-    );
+    let mut a = format!("name=\"{}\" valueReference=\"{}\"", esc(v.name), v.vr);
     if !v.description.is_empty() {
         let _ = write!(a, " description=\"{}\"", esc(v.description));
     }
@@ -139,13 +140,19 @@ pub fn check_table<M: FmuModel>() -> Result<(), String> {
     let vars = M::variables();
     for (i, v) in vars.iter().enumerate() {
         if v.vr == TIME_VR {
-            return Err(format!("`{}` uses value reference 0, which is reserved for time", v.name));
+            return Err(format!(
+                "`{}` uses value reference 0, which is reserved for time",
+                v.name
+            ));
         }
         if v.name == "time" {
             return Err("the name `time` is reserved for the independent variable".into());
         }
         if vars[..i].iter().any(|w| w.vr == v.vr) {
-            return Err(format!("value reference {} is used twice (second: `{}`)", v.vr, v.name));
+            return Err(format!(
+                "value reference {} is used twice (second: `{}`)",
+                v.vr, v.name
+            ));
         }
         if vars[..i].iter().any(|w| w.name == v.name) {
             return Err(format!("variable name `{}` is used twice", v.name));
@@ -165,13 +172,21 @@ pub fn check_table<M: FmuModel>() -> Result<(), String> {
             return Err(format!("parameter `{}` must be fixed or tunable", v.name));
         }
         for d in v.depends_on {
-            let ok = vars.iter().any(|w| w.vr == *d && w.causality == Causality::Input);
+            let ok = vars
+                .iter()
+                .any(|w| w.vr == *d && w.causality == Causality::Input);
             if !ok {
-                return Err(format!("`{}` depends on value reference {d}, which is not an input", v.name));
+                return Err(format!(
+                    "`{}` depends on value reference {d}, which is not an input",
+                    v.name
+                ));
             }
         }
         if v.causality != Causality::Output && !v.depends_on.is_empty() {
-            return Err(format!("`{}` lists dependencies but is not an output", v.name));
+            return Err(format!(
+                "`{}` lists dependencies but is not an output",
+                v.name
+            ));
         }
         if let Access::Float64 { .. } = v.access
             && v.variability == Variability::Discrete
@@ -195,7 +210,10 @@ fn initial_unknowns<M: FmuModel>() -> Vec<&'static Variable<M>> {
         .iter()
         .filter(|v| {
             (v.causality == Causality::Output
-                && matches!(v.effective_initial(), Some(Initial::Approx | Initial::Calculated)))
+                && matches!(
+                    v.effective_initial(),
+                    Some(Initial::Approx | Initial::Calculated)
+                ))
                 || v.causality == Causality::CalculatedParameter
         })
         .collect()
@@ -234,10 +252,20 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
             if !enums.is_empty() {
                 out.push_str("  <TypeDefinitions>\n");
                 for t in enums {
-                    let _ = writeln!(out, "    <SimpleType name=\"{}\" description=\"{}\">", esc(t.name), esc(t.description));
+                    let _ = writeln!(
+                        out,
+                        "    <SimpleType name=\"{}\" description=\"{}\">",
+                        esc(t.name),
+                        esc(t.description)
+                    );
                     out.push_str("      <Enumeration>\n");
                     for (n, val, d) in t.items {
-                        let _ = writeln!(out, "        <Item name=\"{}\" value=\"{val}\" description=\"{}\"/>", esc(n), esc(d));
+                        let _ = writeln!(
+                            out,
+                            "        <Item name=\"{}\" value=\"{val}\" description=\"{}\"/>",
+                            esc(n),
+                            esc(d)
+                        );
                     }
                     out.push_str("      </Enumeration>\n    </SimpleType>\n");
                 }
@@ -283,13 +311,21 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
             }
             out.push_str("  </ModelVariables>\n  <ModelStructure>\n");
             let index_of = |vr: u32| -> usize {
-                M::variables().iter().position(|v| v.vr == vr).expect("checked") + 2
+                M::variables()
+                    .iter()
+                    .position(|v| v.vr == vr)
+                    .expect("checked")
+                    + 2
             };
             let outs = outputs::<M>();
             if !outs.is_empty() {
                 out.push_str("    <Outputs>\n");
                 for v in &outs {
-                    let deps: Vec<String> = v.depends_on.iter().map(|d| index_of(*d).to_string()).collect();
+                    let deps: Vec<String> = v
+                        .depends_on
+                        .iter()
+                        .map(|d| index_of(*d).to_string())
+                        .collect();
                     let _ = writeln!(
                         out,
                         "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
@@ -333,9 +369,19 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
             if !enums.is_empty() {
                 out.push_str("  <TypeDefinitions>\n");
                 for t in enums {
-                    let _ = writeln!(out, "    <EnumerationType name=\"{}\" description=\"{}\">", esc(t.name), esc(t.description));
+                    let _ = writeln!(
+                        out,
+                        "    <EnumerationType name=\"{}\" description=\"{}\">",
+                        esc(t.name),
+                        esc(t.description)
+                    );
                     for (n, val, d) in t.items {
-                        let _ = writeln!(out, "      <Item name=\"{}\" value=\"{val}\" description=\"{}\"/>", esc(n), esc(d));
+                        let _ = writeln!(
+                            out,
+                            "      <Item name=\"{}\" value=\"{val}\" description=\"{}\"/>",
+                            esc(n),
+                            esc(d)
+                        );
                     }
                     out.push_str("    </EnumerationType>\n");
                 }
@@ -375,7 +421,11 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
                 }
                 if is_string && v.has_start() {
                     let _ = writeln!(out, "    <{ty} {attrs}>");
-                    let _ = writeln!(out, "      <Start value=\"{}\"/>", esc(&start_text(v, &model)));
+                    let _ = writeln!(
+                        out,
+                        "      <Start value=\"{}\"/>",
+                        esc(&start_text(v, &model))
+                    );
                     let _ = writeln!(out, "    </{ty}>");
                 } else {
                     let _ = writeln!(out, "    <{ty} {attrs}/>");
@@ -456,7 +506,10 @@ pub fn compare_with_table<M: FmuModel>(xml: &str, version: FmiVersion) -> Vec<St
         let (ty, attrs) = match version {
             FmiVersion::Fmi2 => {
                 let Some(t) = node.children().find(|c| c.is_element()) else {
-                    problems.push(format!("ScalarVariable {:?} has no type element", node.attribute("name")));
+                    problems.push(format!(
+                        "ScalarVariable {:?} has no type element",
+                        node.attribute("name")
+                    ));
                     continue;
                 };
                 (t.tag_name().name().to_owned(), t)
@@ -471,7 +524,8 @@ pub fn compare_with_table<M: FmuModel>(xml: &str, version: FmiVersion) -> Vec<St
         });
         in_xml.push((
             node.attribute("name").unwrap_or("").to_owned(),
-            node.attribute("valueReference").and_then(|v| v.parse::<u32>().ok()),
+            node.attribute("valueReference")
+                .and_then(|v| v.parse::<u32>().ok()),
             ty,
             node.attribute("causality").unwrap_or("local").to_owned(),
             node.attribute("variability").map(str::to_owned),
@@ -486,7 +540,10 @@ pub fn compare_with_table<M: FmuModel>(xml: &str, version: FmiVersion) -> Vec<St
     let model = M::new();
     for v in M::variables() {
         let Some(x) = in_xml.iter().find(|x| x.0 == v.name) else {
-            problems.push(format!("`{}` (vr {}) is in the code but not in the XML", v.name, v.vr));
+            problems.push(format!(
+                "`{}` (vr {}) is in the code but not in the XML",
+                v.name, v.vr
+            ));
             continue;
         };
         let ty = match version {
@@ -495,24 +552,54 @@ pub fn compare_with_table<M: FmuModel>(xml: &str, version: FmiVersion) -> Vec<St
         };
         let mut differ = |what: &str, code: String, xml: String| {
             if code != xml {
-                problems.push(format!("`{}`: {what} is {code} in the code but {xml} in the XML", v.name));
+                problems.push(format!(
+                    "`{}`: {what} is {code} in the code but {xml} in the XML",
+                    v.name
+                ));
             }
         };
-        differ("valueReference", format!("{:?}", Some(v.vr)), format!("{:?}", x.1));
+        differ(
+            "valueReference",
+            format!("{:?}", Some(v.vr)),
+            format!("{:?}", x.1),
+        );
         differ("type", ty.to_owned(), x.2.clone());
         differ("causality", v.causality.as_str().to_owned(), x.3.clone());
-        differ("variability", v.variability.as_str().to_owned(), x.4.clone().unwrap_or_else(|| "continuous".into()));
-        differ("initial", format!("{:?}", v.initial.map(|i| i.as_str().to_owned())), format!("{:?}", x.5));
+        differ(
+            "variability",
+            v.variability.as_str().to_owned(),
+            x.4.clone().unwrap_or_else(|| "continuous".into()),
+        );
+        differ(
+            "initial",
+            format!("{:?}", v.initial.map(|i| i.as_str().to_owned())),
+            format!("{:?}", x.5),
+        );
         let start = v.has_start().then(|| start_text(v, &model));
         differ("start", format!("{start:?}"), format!("{:?}", x.6));
-        differ("unit", format!("{:?}", v.unit), format!("{:?}", x.7.as_deref()));
-        differ("min", format!("{:?}", v.min.map(real)), format!("{:?}", x.8));
-        differ("max", format!("{:?}", v.max.map(real)), format!("{:?}", x.9));
+        differ(
+            "unit",
+            format!("{:?}", v.unit),
+            format!("{:?}", x.7.as_deref()),
+        );
+        differ(
+            "min",
+            format!("{:?}", v.min.map(real)),
+            format!("{:?}", x.8),
+        );
+        differ(
+            "max",
+            format!("{:?}", v.max.map(real)),
+            format!("{:?}", x.9),
+        );
         differ("description", v.description.to_owned(), x.10.clone());
     }
     for x in &in_xml {
         if x.0 != "time" && !M::variables().iter().any(|v| v.name == x.0) {
-            problems.push(format!("`{}` (vr {:?}) is in the XML but not in the code", x.0, x.1));
+            problems.push(format!(
+                "`{}` (vr {:?}) is in the XML but not in the code",
+                x.0, x.1
+            ));
         }
     }
     problems

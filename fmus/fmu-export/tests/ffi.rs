@@ -19,12 +19,21 @@ unsafe extern "C" fn log2(
     message: *const c_char,
 ) {
     let log = unsafe { &mut *(env as *mut Log) };
-    let c = unsafe { CStr::from_ptr(category) }.to_string_lossy().into_owned();
-    let m = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
+    let c = unsafe { CStr::from_ptr(category) }
+        .to_string_lossy()
+        .into_owned();
+    let m = unsafe { CStr::from_ptr(message) }
+        .to_string_lossy()
+        .into_owned();
     log.push((status, c, m));
 }
 
-unsafe extern "C" fn log3(env: *mut c_void, status: c_int, category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn log3(
+    env: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
     unsafe { log2(env, null(), status, category, message) }
 }
 
@@ -63,13 +72,18 @@ impl Fmu2 {
         let cb = callbacks(&mut log);
         let name = CString::new("lag1").unwrap();
         let guid = CString::new("{lag-test-1}").unwrap();
-        let c = unsafe { fmi2::instantiate::<Lag>(name.as_ptr(), 1, guid.as_ptr(), null(), &*cb, 0, 0) };
+        let c = unsafe {
+            fmi2::instantiate::<Lag>(name.as_ptr(), 1, guid.as_ptr(), null(), &*cb, 0, 0)
+        };
         assert!(!c.is_null());
         Fmu2 { c, _cb: cb, log }
     }
     fn init(&self) {
         unsafe {
-            assert_eq!(fmi2::setup_experiment::<Lag>(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(
+                fmi2::setup_experiment::<Lag>(self.c, 0, 0.0, 0.0, 0, 0.0),
+                OK
+            );
             assert_eq!(fmi2::enter_initialization_mode::<Lag>(self.c), OK);
             assert_eq!(fmi2::exit_initialization_mode::<Lag>(self.c), OK);
         }
@@ -106,7 +120,11 @@ fn fmi2_lag_follows_the_analytic_solution() {
         assert_eq!(f.step(k as f64 * h, h), OK);
     }
     let exact = 1.0 - (-1.0f64 / 0.1).exp();
-    assert!((f.get(Y) - exact).abs() < 1e-9, "y = {}, exact {exact}", f.get(Y));
+    assert!(
+        (f.get(Y) - exact).abs() < 1e-9,
+        "y = {}, exact {exact}",
+        f.get(Y)
+    );
     assert!((f.get(fmu_export::TIME_VR) - 1.0).abs() < 1e-12);
 }
 
@@ -141,15 +159,28 @@ fn feedthrough_output_follows_the_input_without_a_step() {
 fn wrong_state_calls_return_error_and_say_why() {
     let f = Fmu2::new();
     assert_eq!(f.step(0.0, 0.1), ERROR);
-    assert!(f.last_message().contains("fmi2DoStep is not allowed in state Instantiated"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("fmi2DoStep is not allowed in state Instantiated"),
+        "{}",
+        f.last_message()
+    );
     // After an Error the instance is in the Error state until reset.
-    assert_eq!(unsafe { fmi2::enter_initialization_mode::<Lag>(f.c) }, ERROR);
+    assert_eq!(
+        unsafe { fmi2::enter_initialization_mode::<Lag>(f.c) },
+        ERROR
+    );
     assert_eq!(unsafe { fmi2::reset::<Lag>(f.c) }, OK);
     f.init();
     assert_eq!(f.step(0.0, 0.1), OK);
     // A fixed parameter cannot change during the run.
     assert_eq!(f.set(TAU, 1.0), ERROR);
-    assert!(f.last_message().contains("`tau` (parameter fixed) cannot be set in state StepMode"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("`tau` (parameter fixed) cannot be set in state StepMode"),
+        "{}",
+        f.last_message()
+    );
 }
 
 #[test]
@@ -160,14 +191,30 @@ fn null_and_freed_instances_are_refused_without_crashing() {
         fmi2::free_instance::<Lag>(null_mut());
         let mut log = Log::new();
         let cb = callbacks(&mut log);
-        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        let c = fmi2::instantiate::<Lag>(
+            c"x".as_ptr(),
+            1,
+            c"{lag-test-1}".as_ptr(),
+            null(),
+            &*cb,
+            0,
+            0,
+        );
         fmi2::free_instance::<Lag>(c);
         fmi2::free_instance::<Lag>(c); // repeated free
         assert_eq!(fmi2::do_step::<Lag>(c, 0.0, 0.1, 1), ERROR);
         let mut v = 0.0;
         assert_eq!(fmi2::get_real::<Lag>(c, &Y, 1, &mut v), ERROR);
         // An FMI 2.0 handle is not an FMI 3.0 instance.
-        let c2 = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        let c2 = fmi2::instantiate::<Lag>(
+            c"x".as_ptr(),
+            1,
+            c"{lag-test-1}".as_ptr(),
+            null(),
+            &*cb,
+            0,
+            0,
+        );
         assert_eq!(fmi3::reset::<Lag>(c2), ERROR);
         fmi2::free_instance::<Lag>(c2);
     }
@@ -180,9 +227,25 @@ fn instantiate_rejects_wrong_guid_type_and_null_callbacks() {
     unsafe {
         let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{other}".as_ptr(), null(), &*cb, 0, 0);
         assert!(c.is_null());
-        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 0, c"{lag-test-1}".as_ptr(), null(), &*cb, 0, 0);
+        let c = fmi2::instantiate::<Lag>(
+            c"x".as_ptr(),
+            0,
+            c"{lag-test-1}".as_ptr(),
+            null(),
+            &*cb,
+            0,
+            0,
+        );
         assert!(c.is_null());
-        let c = fmi2::instantiate::<Lag>(c"x".as_ptr(), 1, c"{lag-test-1}".as_ptr(), null(), null(), 0, 0);
+        let c = fmi2::instantiate::<Lag>(
+            c"x".as_ptr(),
+            1,
+            c"{lag-test-1}".as_ptr(),
+            null(),
+            null(),
+            0,
+            0,
+        );
         assert!(c.is_null());
     }
     assert!(log[0].2.contains("GUID"), "{log:?}");
@@ -194,12 +257,21 @@ fn nan_inputs_and_bad_parameters_name_the_variable() {
     let f = Fmu2::new();
     f.init();
     assert_eq!(f.set(U, f64::NAN), ERROR);
-    assert!(f.last_message().contains("`u` set to NaN"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("`u` set to NaN"),
+        "{}",
+        f.last_message()
+    );
 
     let f = Fmu2::new();
     f.init();
     assert_eq!(f.set(U, 5000.0), ERROR);
-    assert!(f.last_message().contains("`u` = 5000 A is outside its allowed range [-1000, 1000] A"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("`u` = 5000 A is outside its allowed range [-1000, 1000] A"),
+        "{}",
+        f.last_message()
+    );
 
     let f = Fmu2::new();
     unsafe {
@@ -207,12 +279,25 @@ fn nan_inputs_and_bad_parameters_name_the_variable() {
         assert_eq!(f.set(TAU, -0.5), OK, "checked at exit, not at set");
         assert_eq!(fmi2::exit_initialization_mode::<Lag>(f.c), ERROR);
     }
-    assert!(f.last_message().contains("parameter `tau` = -0.5 is invalid: must be > 0 s"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("parameter `tau` = -0.5 is invalid: must be > 0 s"),
+        "{}",
+        f.last_message()
+    );
 
     let f = Fmu2::new();
     let bad: c_int = 7;
-    assert_eq!(unsafe { fmi2::set_integer::<Lag>(f.c, &SHAPE_VR, 1, &bad) }, ERROR);
-    assert!(f.last_message().contains("`shape` = 7 is not a Shape (allowed: 1 = linear, 2 = square)"), "{}", f.last_message());
+    assert_eq!(
+        unsafe { fmi2::set_integer::<Lag>(f.c, &SHAPE_VR, 1, &bad) },
+        ERROR
+    );
+    assert!(
+        f.last_message()
+            .contains("`shape` = 7 is not a Shape (allowed: 1 = linear, 2 = square)"),
+        "{}",
+        f.last_message()
+    );
 }
 
 #[test]
@@ -221,7 +306,12 @@ fn a_panic_in_the_model_becomes_an_error() {
     f.init();
     f.set(U, 666.0);
     assert_eq!(f.step(0.0, 0.1), ERROR);
-    assert!(f.last_message().contains("panic: the test model was asked to panic"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("panic: the test model was asked to panic"),
+        "{}",
+        f.last_message()
+    );
     assert_eq!(f.step(0.0, 0.1), ERROR, "the instance stays in Error");
 }
 
@@ -232,10 +322,18 @@ fn model_warnings_and_discards_reach_the_host() {
     f.init();
     f.set(U, 777.0);
     assert_eq!(f.step(0.0, 0.1), WARNING);
-    assert!(f.log.iter().any(|l| l.0 == WARNING && l.1 == "logStatusWarning" && l.2 == "u is suspicious"));
+    assert!(
+        f.log
+            .iter()
+            .any(|l| l.0 == WARNING && l.1 == "logStatusWarning" && l.2 == "u is suspicious")
+    );
     f.set(U, -999.0);
     assert_eq!(f.step(0.1, 0.1), DISCARD);
-    assert_eq!(f.step(0.1, 0.1), ERROR, "after Discard FMI 2.0 is in stepFailed: no doStep");
+    assert_eq!(
+        f.step(0.1, 0.1),
+        ERROR,
+        "after Discard FMI 2.0 is in stepFailed: no doStep"
+    );
 }
 
 #[test]
@@ -249,7 +347,10 @@ fn debug_logging_categories_filter_messages() {
     assert_eq!(f.log.len(), 1);
     let unknown = c"logNothing".as_ptr();
     unsafe { assert_eq!(fmi2::set_debug_logging::<Lag>(f.c, 1, 1, &unknown), ERROR) };
-    assert!(f.last_message().contains("unknown log category `logNothing`"));
+    assert!(
+        f.last_message()
+            .contains("unknown log category `logNothing`")
+    );
 }
 
 #[test]
@@ -259,11 +360,19 @@ fn messages_with_percent_signs_survive_a_formatting_host() {
     unsafe { assert_eq!(fmi2::set_debug_logging::<Lag>(f.c, 1, 1, &cat), ERROR) };
     // The FMI 2.0 message is a printf format: the % is doubled so a formatting host prints
     // `log%d` and never reads a vararg that is not there.
-    assert!(f.last_message().contains("unknown log category `log%%d`"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("unknown log category `log%%d`"),
+        "{}",
+        f.last_message()
+    );
     // FMI 3.0 messages are plain text.
     let g = Fmu3::new(null());
     unsafe { assert_eq!(fmi3::set_debug_logging::<Lag>(g.i, true, 1, &cat), ERROR) };
-    assert!(g.last_message().contains("unknown log category `log%d`"), "{}", g.last_message());
+    assert!(
+        g.last_message().contains("unknown log category `log%d`"),
+        "{}",
+        g.last_message()
+    );
 }
 
 #[test]
@@ -293,11 +402,20 @@ fn save_run_restore_rerun_is_identical() {
     // Serialize, deserialize into a fresh state, restore: same again.
     let mut size = 0usize;
     unsafe {
-        assert_eq!(fmi2::serialized_fmu_state_size::<Lag>(f.c, state, &mut size), OK);
+        assert_eq!(
+            fmi2::serialized_fmu_state_size::<Lag>(f.c, state, &mut size),
+            OK
+        );
         let mut bytes = vec![0u8; size];
-        assert_eq!(fmi2::serialize_fmu_state::<Lag>(f.c, state, bytes.as_mut_ptr().cast(), size), OK);
+        assert_eq!(
+            fmi2::serialize_fmu_state::<Lag>(f.c, state, bytes.as_mut_ptr().cast(), size),
+            OK
+        );
         let mut restored: *mut c_void = null_mut();
-        assert_eq!(fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut restored), OK);
+        assert_eq!(
+            fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut restored),
+            OK
+        );
         assert_eq!(fmi2::set_fmu_state::<Lag>(f.c, restored), OK);
         let mut third = Vec::new();
         for k in 10..30 {
@@ -308,8 +426,15 @@ fn save_run_restore_rerun_is_identical() {
         // A state whose build tag differs is rejected, not misread.
         bytes[12] ^= 0xff;
         let mut other: *mut c_void = null_mut();
-        assert_eq!(fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut other), ERROR);
-        assert!(f.last_message().contains("incompatible build"), "{}", f.last_message());
+        assert_eq!(
+            fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), size, &mut other),
+            ERROR
+        );
+        assert!(
+            f.last_message().contains("incompatible build"),
+            "{}",
+            f.last_message()
+        );
         assert!(other.is_null());
         assert_eq!(fmi2::reset::<Lag>(f.c), OK);
         assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut restored), OK);
@@ -357,7 +482,12 @@ fn strings_booleans_and_enumerations_round_trip() {
         // Reading a Real through GetInteger names the variable.
         assert_eq!(fmi2::get_integer::<Lag>(f.c, &Y, 1, &mut e), ERROR);
     }
-    assert!(f.last_message().contains("value reference 3 is `y`, a Float64 variable"), "{}", f.last_message());
+    assert!(
+        f.last_message()
+            .contains("value reference 3 is `y`, a Float64 variable"),
+        "{}",
+        f.last_message()
+    );
 }
 
 // ------------------------------------------------------------------------------ FMI 3.0
@@ -392,13 +522,20 @@ impl Fmu3 {
     }
     fn init(&self) {
         unsafe {
-            assert_eq!(fmi3::enter_initialization_mode::<Lag>(self.i, false, 0.0, 0.0, false, 0.0), OK);
+            assert_eq!(
+                fmi3::enter_initialization_mode::<Lag>(self.i, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
             assert_eq!(fmi3::exit_initialization_mode::<Lag>(self.i), OK);
         }
     }
     fn step(&self, t: f64, h: f64) -> (c_int, bool, f64) {
         let (mut ev, mut term, mut early, mut last) = (true, true, true, f64::NAN);
-        let s = unsafe { fmi3::do_step::<Lag>(self.i, t, h, true, &mut ev, &mut term, &mut early, &mut last) };
+        let s = unsafe {
+            fmi3::do_step::<Lag>(
+                self.i, t, h, true, &mut ev, &mut term, &mut early, &mut last,
+            )
+        };
         assert!(!ev && !early);
         (s, term, last)
     }
@@ -443,23 +580,46 @@ fn fmi3_checks_array_lengths_and_types() {
     f.init();
     let mut v = [0.0; 2];
     let vrs = [Y, GAIN_OUT];
-    unsafe { assert_eq!(fmi3::get_float64::<Lag>(f.i, vrs.as_ptr(), 2, v.as_mut_ptr(), 1), ERROR) };
-    assert!(f.last_message().contains("nValues = 1 but nValueReferences = 2"), "{}", f.last_message());
+    unsafe {
+        assert_eq!(
+            fmi3::get_float64::<Lag>(f.i, vrs.as_ptr(), 2, v.as_mut_ptr(), 1),
+            ERROR
+        )
+    };
+    assert!(
+        f.last_message()
+            .contains("nValues = 1 but nValueReferences = 2"),
+        "{}",
+        f.last_message()
+    );
     let f = Fmu3::new(null());
     f.init();
     let mut n = 0i32;
     unsafe { assert_eq!(fmi3::get_int32::<Lag>(f.i, &SHAPE_VR, 1, &mut n, 1), ERROR) };
-    assert!(f.last_message().contains("`shape`, a Enumeration variable"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("`shape`, a Enumeration variable"),
+        "{}",
+        f.last_message()
+    );
 }
 
 #[test]
 fn fmi3_unsupported_interfaces_say_why() {
     let f = Fmu3::new(null());
-    unsafe { assert_eq!(fmi3::unsupported::<Lag>(f.i, "fmi3EnterEventMode", "this FMU has no Event Mode"), ERROR) };
+    unsafe {
+        assert_eq!(
+            fmi3::unsupported::<Lag>(f.i, "fmi3EnterEventMode", "this FMU has no Event Mode"),
+            ERROR
+        )
+    };
     assert!(f.last_message().contains("no Event Mode"));
     let mut log = Log::new();
     let i = unsafe {
-        fmi3::instantiate_unsupported::<Lag>("fmi3InstantiateModelExchange", Some(log3), &mut log as *mut Log as *mut c_void)
+        fmi3::instantiate_unsupported::<Lag>(
+            "fmi3InstantiateModelExchange",
+            Some(log3),
+            &mut log as *mut Log as *mut c_void,
+        )
     };
     assert!(i.is_null());
     assert!(log[0].2.contains("only the Co-Simulation interface"));
@@ -474,12 +634,23 @@ fn fmi3_reports_dependencies_and_state_round_trip() {
     f.init();
     let mut n = 99usize;
     unsafe {
-        assert_eq!(fmi3::get_number_of_variable_dependencies::<Lag>(f.i, GAIN_OUT, &mut n), OK);
+        assert_eq!(
+            fmi3::get_number_of_variable_dependencies::<Lag>(f.i, GAIN_OUT, &mut n),
+            OK
+        );
         assert_eq!(n, 1);
         let (mut ed, mut ind, mut ei, mut kind) = (9usize, 0u32, 9usize, 0 as c_int);
-        assert_eq!(fmi3::get_variable_dependencies::<Lag>(f.i, GAIN_OUT, &mut ed, &mut ind, &mut ei, &mut kind, 1), OK);
+        assert_eq!(
+            fmi3::get_variable_dependencies::<Lag>(
+                f.i, GAIN_OUT, &mut ed, &mut ind, &mut ei, &mut kind, 1
+            ),
+            OK
+        );
         assert_eq!((ind, kind), (U, 5));
-        assert_eq!(fmi3::get_number_of_variable_dependencies::<Lag>(f.i, Y, &mut n), OK);
+        assert_eq!(
+            fmi3::get_number_of_variable_dependencies::<Lag>(f.i, Y, &mut n),
+            OK
+        );
         assert_eq!(n, 0);
     }
     let u = 2.0;
@@ -507,5 +678,9 @@ fn fmi3_step_mismatched_time_is_an_error() {
     f.init();
     let (s, _, _) = f.step(0.5, 0.1);
     assert_eq!(s, ERROR);
-    assert!(f.last_message().contains("does not match the FMU's time 0"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("does not match the FMU's time 0"),
+        "{}",
+        f.last_message()
+    );
 }

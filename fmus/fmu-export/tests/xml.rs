@@ -20,7 +20,11 @@ fn fmi2_description_has_units_types_and_structure() {
     let doc = roxmltree::Document::parse(&xml).unwrap();
     let root = doc.root_element();
     assert_eq!(root.attribute("fmiVersion"), Some("2.0"));
-    let units: Vec<_> = doc.descendants().filter(|n| n.has_tag_name("Unit")).filter_map(|n| n.attribute("name")).collect();
+    let units: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("Unit"))
+        .filter_map(|n| n.attribute("name"))
+        .collect();
     assert_eq!(units, ["s", "A"]);
     let item = doc.descendants().find(|n| n.has_tag_name("Item")).unwrap();
     assert_eq!(item.attribute("name"), Some("linear"));
@@ -31,9 +35,21 @@ fn fmi2_description_has_units_types_and_structure() {
         .unwrap()
         .children()
         .filter(|n| n.is_element())
-        .map(|n| (n.attribute("index").unwrap().to_owned(), n.attribute("dependencies").unwrap().to_owned()))
+        .map(|n| {
+            (
+                n.attribute("index").unwrap().to_owned(),
+                n.attribute("dependencies").unwrap().to_owned(),
+            )
+        })
         .collect();
-    assert_eq!(outputs, [("4".to_owned(), "".to_owned()), ("5".to_owned(), "2".to_owned()), ("10".to_owned(), "".to_owned())]);
+    assert_eq!(
+        outputs,
+        [
+            ("4".to_owned(), "".to_owned()),
+            ("5".to_owned(), "2".to_owned()),
+            ("10".to_owned(), "".to_owned())
+        ]
+    );
     // Outputs with initial=calculated carry no start; inputs and parameters do.
     let real_of = |name: &str| {
         doc.descendants()
@@ -52,14 +68,33 @@ fn fmi2_description_has_units_types_and_structure() {
 fn fmi3_description_has_time_and_string_start() {
     let xml = model_description::<Lag>(FmiVersion::Fmi3).unwrap();
     let doc = roxmltree::Document::parse(&xml).unwrap();
-    let time = doc.descendants().find(|n| n.attribute("name") == Some("time")).unwrap();
+    let time = doc
+        .descendants()
+        .find(|n| n.attribute("name") == Some("time"))
+        .unwrap();
     assert_eq!(time.attribute("causality"), Some("independent"));
-    let label = doc.descendants().find(|n| n.attribute("name") == Some("label")).unwrap();
-    assert_eq!(label.children().find(|c| c.has_tag_name("Start")).unwrap().attribute("value"), Some("lag"));
-    let shape = doc.descendants().find(|n| n.attribute("name") == Some("shape")).unwrap();
+    let label = doc
+        .descendants()
+        .find(|n| n.attribute("name") == Some("label"))
+        .unwrap();
+    assert_eq!(
+        label
+            .children()
+            .find(|c| c.has_tag_name("Start"))
+            .unwrap()
+            .attribute("value"),
+        Some("lag")
+    );
+    let shape = doc
+        .descendants()
+        .find(|n| n.attribute("name") == Some("shape"))
+        .unwrap();
     assert_eq!(shape.tag_name().name(), "Enumeration");
     assert_eq!(shape.attribute("declaredType"), Some("Shape"));
-    let out = doc.descendants().find(|n| n.has_tag_name("Output") && n.attribute("valueReference") == Some("4")).unwrap();
+    let out = doc
+        .descendants()
+        .find(|n| n.has_tag_name("Output") && n.attribute("valueReference") == Some("4"))
+        .unwrap();
     assert_eq!(out.attribute("dependencies"), Some("1"));
 }
 
@@ -79,10 +114,16 @@ fn comparison_names_what_differs_in_either_direction() {
         "    <Float64 name=\"ghost\" valueReference=\"99\" causality=\"output\"/>\n  </ModelVariables>",
     );
     let p = compare_with_table::<Lag>(&extra, FmiVersion::Fmi3);
-    assert_eq!(p, ["`ghost` (vr Some(99)) is in the XML but not in the code"]);
+    assert_eq!(
+        p,
+        ["`ghost` (vr Some(99)) is in the XML but not in the code"]
+    );
     // … and a changed attribute.
     let unit = xml.replace("name=\"tau\" valueReference=\"2\" description=\"time constant\" causality=\"parameter\" variability=\"fixed\" unit=\"s\"", "name=\"tau\" valueReference=\"2\" description=\"time constant\" causality=\"parameter\" variability=\"fixed\" unit=\"ms\"");
     assert_ne!(unit, xml);
     let p = compare_with_table::<Lag>(&unit, FmiVersion::Fmi3);
-    assert_eq!(p, ["`tau`: unit is Some(\"s\") in the code but Some(\"ms\") in the XML"]);
+    assert_eq!(
+        p,
+        ["`tau`: unit is Some(\"s\") in the code but Some(\"ms\") in the XML"]
+    );
 }

@@ -45,12 +45,17 @@ static VARS: &[Variable<Lag>] = &[
         .parameter()
         .unit("s")
         .describe("time constant"),
-    Variable::float64("y", Y, |m: &Lag| m.y).output().unit("A").describe("lagged u"),
+    Variable::float64("y", Y, |m: &Lag| m.y)
+        .output()
+        .unit("A")
+        .describe("lagged u"),
     Variable::float64("gain_out", GAIN_OUT, |m: &Lag| m.gain_out)
         .output()
         .depends_on(&[U])
         .describe("k·u"),
-    Variable::float64("k", K, |m: &Lag| m.k).set_f64(|m, v| m.k = v).tunable(),
+    Variable::float64("k", K, |m: &Lag| m.k)
+        .set_f64(|m, v| m.k = v)
+        .tunable(),
     Variable::string("label", LABEL, |m: &Lag| &m.label)
         .set_str(|m, v| m.label = v.to_owned())
         .parameter(),
@@ -61,7 +66,9 @@ static VARS: &[Variable<Lag>] = &[
     Variable::enumeration("shape", SHAPE_VR, &SHAPE, |m: &Lag| m.shape)
         .set_i32(|m, v| m.shape = v)
         .parameter(),
-    Variable::int32("steps", STEPS, |m: &Lag| m.steps).output().discrete(),
+    Variable::int32("steps", STEPS, |m: &Lag| m.steps)
+        .output()
+        .discrete(),
 ];
 
 impl FmuModel for Lag {
@@ -87,7 +94,7 @@ impl FmuModel for Lag {
         VARS
     }
     fn validate(&self) -> Result<(), ParamError> {
-        if !(self.tau > 0.0) {
+        if self.tau.is_nan() || self.tau <= 0.0 {
             return Err(ParamError {
                 name: "tau",
                 value: self.tau,

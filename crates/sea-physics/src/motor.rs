@@ -1,0 +1,713 @@
+//! Maxon flat BLDC motor driven in current mode by an ESCON 70/10 (thesis §2.3.1,
+//! §2.3.5, Tables 2.1, 2.3, 2.4).
+//!
+//! ## Model
+//!
+//! * **Current loop**: the ESCON closes a current loop; we model its closed-loop
+//!   response as a first-order lag `di/dt = (i_target − i)/τ_i`. The thesis's Simscape
+//!   block took the datasheet *mechanical* time constant as its "torque control time
+//!   constant" (Tables 2.3/2.4: 21.1 ms EC90, 6.35 ms EC45); we keep that as the
+//!   default of [`MotorParams::current_time_constant`] so the models agree, although a
+//!   real ESCON current loop is about an order of magnitude faster.
+//! * **Supply limit**: the drive cannot push more current than its supply allows
+//!   against back-EMF and the winding resistance:
+//!   `i_target = clamp(i_cmd, (−V_s − k_e ω)/R, (V_s − k_e ω)/R)`, further clamped to the
+//!   drive's peak current. With no load the speed therefore saturates where
+//!   `k_t·i = friction`, i.e. near the datasheet no-load speed.
+//! * **Torque** `τ_em = k_t·i`; back-EMF `k_e·ω` with `k_e` from the speed constant.
+//! * **Mechanics** `J·dω/dt = τ_em − τ_friction(ω) − τ_load` with
+//!   `J = rotor_inertia + extra_inertia` and `τ_friction = τ_c·tanh(ω/ω_reg) + b·ω`,
+//!   where the Coulomb part `τ_c = k_t·I0` is the torque the no-load current overcomes.
+//! * **Terminal voltage** `V = R·i + L·di/dt + k_e·ω` (the inductance is kept: with the
+//!   lag model `di/dt` is known, and it keeps the energy bookkeeping exact through the
+//!   magnetic energy ½·L·i²).
+//!
+//! ## Sign convention
+//!
+//! [`MotorInputs::load_torque`] is the torque the gear exerts back on the shaft;
+//! **positive acts against positive rotation** (it is a load). Mechanical work
+//! delivered to the load is `∫ τ_load·ω dt`.
+//!
+//! ## Energy bookkeeping
+//!
+//! `electrical_energy = copper_loss + friction_loss + load_work + ΔE_kin + ΔE_mag +
+//! ∫(k_e − k_t)·ω·i dt`. The last term is zero for an ideal machine (k_e = k_t in SI);
+//! the datasheet constants differ by rounding (EC45: 40.46 vs 40.4 mV·s/rad, EC90:
+//! 70.74 vs 70.5), i.e. by 0.15–0.35 % of the converted power.
+
+use crate::integrate::integrate;
+use crate::{ParamError, RPM, require_internal_step, require_non_negative, require_positive};
+use serde::{Deserialize, Serialize};
+
+/// The two motors of the bench (thesis Table 2.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MotorPreset {
+    /// Maxon EC 45 flat Ø43.5 mm, 24 V (used with the SPT1P spring).
+    Ec45Flat,
+    /// Maxon EC 90 flat Ø90 mm, 24 V (used with the STA and SPT2P springs).
+    Ec90Flat,
+}
+
+/// Motor and drive parameters. Datasheet values are converted to SI here; the
+/// comment of each field gives the thesis table or the reason for an assumption.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorParams {
+    /// Drive supply voltage \[V\]. Thesis Tables 2.1/2.3/2.4: 24 V nominal voltage,
+    /// supplied to the ESCON at 24 V.
+    pub supply_voltage: f64,
+    /// Terminal resistance phase–phase \[Ω\] (Table 2.1; "supply series resistance" in
+    /// Tables 2.3/2.4).
+    pub terminal_resistance: f64,
+    /// Terminal inductance phase–phase \[H\] (Table 2.1).
+    pub terminal_inductance: f64,
+    /// Torque constant k_t \[N·m/A\] (Table 2.1).
+    pub torque_constant: f64,
+    /// Back-EMF constant k_e \[V·s/rad\] = 1/(speed constant in rad/s/V); Table 2.1 speed
+    /// constant 236 rpm/V (EC45) and 135 rpm/V (EC90).
+    pub back_emf_constant: f64,
+    /// Rotor inertia \[kg·m²\] (Table 2.1: 181 g·cm² EC45, 3060 g·cm² EC90).
+    pub rotor_inertia: f64,
+    /// Inertia rigidly attached to the shaft and lumped into the rotor \[kg·m²\]: e.g.
+    /// the harmonic drive's wave generator
+    /// ([`crate::harmonic_drive::HarmonicDriveParams::wave_generator_inertia`]) and the
+    /// coupling. Default 0, as in the thesis's Simscape model.
+    pub extra_inertia: f64,
+    /// Closed-loop current (torque) response time constant \[s\]. Default = the datasheet
+    /// mechanical time constant (Tables 2.3/2.4: 6.35 ms EC45, 21.1 ms EC90), which the
+    /// thesis used as "torque control time constant".
+    pub current_time_constant: f64,
+    /// Peak output current of the drive \[A\]. ESCON 70/10 datasheet: 30 A peak
+    /// (10 A continuous). This, not the supply, limits the stall current on the bench.
+    pub drive_current_limit: f64,
+    /// No-load current I0 \[A\] (Table 2.1: 270 mA EC45, 544 mA EC90).
+    pub no_load_current: f64,
+    /// Coulomb friction torque \[N·m\]; preset = k_t·I0, the torque the no-load current
+    /// overcomes. Set to 0 to reproduce the thesis's Simscape "Simplified PMSM drive",
+    /// which has no mechanical friction (its efficiency only scales electrical losses).
+    pub coulomb_friction_torque: f64,
+    /// Viscous friction \[N·m·s/rad\]. Default 0: Maxon lumps all no-load losses into I0.
+    pub viscous_friction: f64,
+    /// Speed below which the Coulomb friction is smoothed (tanh) \[rad/s\]. Assumed
+    /// 1 rad/s (≈ 10 rpm, < 0.3 % of the no-load speed): small enough not to change the
+    /// speed/torque line, large enough that RK4 at 1e-4 s resolves it (the friction
+    /// slope τ_c/(ω_reg·J) is ≤ 600 1/s for both rotors, ×1e-4 s ≪ 2.8).
+    pub friction_regularisation_speed: f64,
+    /// Nominal (max continuous) current \[A\] (Table 2.1: 3.96 A EC45, 6.06 A EC90):
+    /// threshold of the thermal warning.
+    pub nominal_current: f64,
+    /// Winding thermal time constant \[s\] of the filtered i² used for the thermal
+    /// warning. Not in the thesis: assumed 20 s (EC45) and 40 s (EC90), the order of
+    /// the winding time constants in Maxon's flat-motor datasheets (the larger rotor
+    /// and winding of the EC90 heat more slowly). Check the actual datasheet revision.
+    pub thermal_time_constant: f64,
+    /// Datasheet no-load speed \[rad/s\] (Table 2.1: 5600 rpm EC45, 3190 rpm EC90).
+    /// Reference only (validation and tests); the simulated free-run speed follows
+    /// from the supply limit.
+    pub datasheet_no_load_speed: f64,
+    /// Datasheet nominal torque (max continuous) \[N·m\] (Table 2.1: 167 / 444 mN·m).
+    /// Reference only.
+    pub datasheet_nominal_torque: f64,
+    /// Datasheet stall torque \[N·m\] (Table 2.1: 1690 / 4940 mN·m). Reference only.
+    pub datasheet_stall_torque: f64,
+    /// Datasheet stall current \[A\] (Table 2.1: 42 / 70 A). Reference only.
+    pub datasheet_stall_current: f64,
+    /// Fixed internal RK4 step \[s\]. Default 1e-4 s: ≥ 60 steps per EC45 current-loop
+    /// time constant and well inside RK4's stability for the friction regularisation.
+    pub internal_step: f64,
+}
+
+impl MotorParams {
+    /// Datasheet constants of a preset (thesis Tables 2.1, 2.3, 2.4).
+    pub fn preset(preset: MotorPreset) -> Self {
+        match preset {
+            MotorPreset::Ec45Flat => Self::ec45_flat(),
+            MotorPreset::Ec90Flat => Self::ec90_flat(),
+        }
+    }
+
+    /// Maxon EC 45 flat, 24 V (Table 2.1 and 2.4).
+    pub fn ec45_flat() -> Self {
+        let torque_constant = 40.4e-3;
+        let no_load_current = 0.270;
+        Self {
+            supply_voltage: 24.0,
+            terminal_resistance: 0.573,
+            terminal_inductance: 0.301e-3,
+            torque_constant,
+            back_emf_constant: 1.0 / (236.0 * RPM),
+            rotor_inertia: 181e-7,
+            extra_inertia: 0.0,
+            current_time_constant: 6.35e-3,
+            drive_current_limit: 30.0,
+            no_load_current,
+            coulomb_friction_torque: torque_constant * no_load_current,
+            viscous_friction: 0.0,
+            friction_regularisation_speed: 1.0,
+            nominal_current: 3.96,
+            thermal_time_constant: 20.0,
+            datasheet_no_load_speed: 5600.0 * RPM,
+            datasheet_nominal_torque: 0.167,
+            datasheet_stall_torque: 1.690,
+            datasheet_stall_current: 42.0,
+            internal_step: 1e-4,
+        }
+    }
+
+    /// Maxon EC 90 flat, 24 V (Table 2.1 and 2.3).
+    pub fn ec90_flat() -> Self {
+        let torque_constant = 70.5e-3;
+        let no_load_current = 0.544;
+        Self {
+            supply_voltage: 24.0,
+            terminal_resistance: 0.343,
+            terminal_inductance: 0.264e-3,
+            torque_constant,
+            back_emf_constant: 1.0 / (135.0 * RPM),
+            rotor_inertia: 3060e-7,
+            extra_inertia: 0.0,
+            current_time_constant: 21.1e-3,
+            drive_current_limit: 30.0,
+            no_load_current,
+            coulomb_friction_torque: torque_constant * no_load_current,
+            viscous_friction: 0.0,
+            friction_regularisation_speed: 1.0,
+            nominal_current: 6.06,
+            thermal_time_constant: 40.0,
+            datasheet_no_load_speed: 3190.0 * RPM,
+            datasheet_nominal_torque: 0.444,
+            datasheet_stall_torque: 4.940,
+            datasheet_stall_current: 70.0,
+            internal_step: 1e-4,
+        }
+    }
+
+    /// Total inertia on the shaft \[kg·m²\].
+    pub fn total_inertia(&self) -> f64 {
+        self.rotor_inertia + self.extra_inertia
+    }
+
+    /// Checks every parameter's range; the error names the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        require_positive("supply_voltage", self.supply_voltage)?;
+        require_positive("terminal_resistance", self.terminal_resistance)?;
+        require_non_negative("terminal_inductance", self.terminal_inductance)?;
+        require_positive("torque_constant", self.torque_constant)?;
+        require_positive("back_emf_constant", self.back_emf_constant)?;
+        require_positive("rotor_inertia", self.rotor_inertia)?;
+        require_non_negative("extra_inertia", self.extra_inertia)?;
+        require_positive("current_time_constant", self.current_time_constant)?;
+        require_positive("drive_current_limit", self.drive_current_limit)?;
+        require_non_negative("no_load_current", self.no_load_current)?;
+        require_non_negative("coulomb_friction_torque", self.coulomb_friction_torque)?;
+        require_non_negative("viscous_friction", self.viscous_friction)?;
+        require_positive(
+            "friction_regularisation_speed",
+            self.friction_regularisation_speed,
+        )?;
+        require_positive("nominal_current", self.nominal_current)?;
+        require_positive("thermal_time_constant", self.thermal_time_constant)?;
+        require_positive("datasheet_no_load_speed", self.datasheet_no_load_speed)?;
+        require_positive("datasheet_nominal_torque", self.datasheet_nominal_torque)?;
+        require_positive("datasheet_stall_torque", self.datasheet_stall_torque)?;
+        require_positive("datasheet_stall_current", self.datasheet_stall_current)?;
+        require_internal_step(self.internal_step)?;
+        Ok(())
+    }
+}
+
+impl Default for MotorParams {
+    /// EC 45 flat: the thesis's first actuator (EC45-SPT1P, also the 3-dof bench's
+    /// FSJ45 joints).
+    fn default() -> Self {
+        Self::ec45_flat()
+    }
+}
+
+/// Motor state: mechanics, current, thermal filter and energy accumulators.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MotorState {
+    /// Shaft angle \[rad\] (unwrapped).
+    pub angle: f64,
+    /// Shaft speed \[rad/s\].
+    pub speed: f64,
+    /// Actual winding current \[A\].
+    pub current: f64,
+    /// First-order filtered i² \[A²\] (thermal warning).
+    pub filtered_current_squared: f64,
+    /// ∫ V·i dt \[J\]: electrical energy drawn from the drive output.
+    pub electrical_energy: f64,
+    /// ∫ R·i² dt \[J\].
+    pub copper_loss: f64,
+    /// ∫ τ_friction·ω dt \[J\].
+    pub friction_loss: f64,
+    /// ∫ τ_load·ω dt \[J\]: mechanical work delivered to the load through the shaft.
+    pub load_work: f64,
+}
+
+/// Motor inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MotorInputs {
+    /// Current command to the ESCON \[A\].
+    pub current_command: f64,
+    /// Torque the gear exerts back on the shaft \[N·m\]; positive acts against positive
+    /// rotation (a load).
+    pub load_torque: f64,
+}
+
+/// Motor outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MotorOutputs {
+    /// Shaft angle \[rad\].
+    pub angle: f64,
+    /// Shaft speed \[rad/s\].
+    pub speed: f64,
+    /// Shaft angular acceleration \[rad/s²\] (depends on the current load torque input).
+    pub acceleration: f64,
+    /// Actual current \[A\].
+    pub current: f64,
+    /// Current the drive is steering to after the supply and drive limits \[A\].
+    pub current_target: f64,
+    /// Electromagnetic torque k_t·i \[N·m\].
+    pub electromagnetic_torque: f64,
+    /// Friction torque (opposing positive rotation) \[N·m\].
+    pub friction_torque: f64,
+    /// Terminal voltage R·i + L·di/dt + k_e·ω \[V\].
+    pub terminal_voltage: f64,
+    /// Back-EMF k_e·ω \[V\].
+    pub back_emf: f64,
+    /// Electrical power V·i \[W\].
+    pub electrical_power: f64,
+    /// Energy accumulators \[J\] (see [`MotorState`]).
+    pub electrical_energy: f64,
+    /// ∫ R·i² dt \[J\].
+    pub copper_loss: f64,
+    /// ∫ τ_friction·ω dt \[J\].
+    pub friction_loss: f64,
+    /// ∫ τ_load·ω dt \[J\].
+    pub load_work: f64,
+    /// ½·J·ω² \[J\].
+    pub kinetic_energy: f64,
+    /// ½·L·i² \[J\].
+    pub magnetic_energy: f64,
+    /// Filtered i² \[A²\].
+    pub filtered_current_squared: f64,
+    /// True when the filtered i² exceeds the nominal current² (continuous rating).
+    pub thermal_warning: bool,
+    /// True when the supply or drive limit is clamping the current command.
+    pub current_limited: bool,
+}
+
+/// The motor with its current-mode drive.
+///
+/// Serde (de)serialises parameters and state together (FMI get/set FMU state);
+/// deserialising does not re-run `validate`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Motor {
+    params: MotorParams,
+    state: MotorState,
+}
+
+const N_STATES: usize = 8;
+
+impl Motor {
+    /// Validates the parameters and starts at rest with zero current.
+    pub fn new(params: MotorParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            state: MotorState::default(),
+        })
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &MotorState {
+        &self.state
+    }
+
+    /// Replaces the state (FMI set-state, initial conditions).
+    pub fn set_state(&mut self, state: MotorState) {
+        self.state = state;
+    }
+
+    /// Current range \[A\] the drive can hold at shaft speed `speed`.
+    ///
+    /// The supply bounds the current to `[(−V_s − k_e·ω)/R, (V_s − k_e·ω)/R]` and the
+    /// drive to `±drive_current_limit`. When the motor is driven so far beyond its
+    /// no-load speed that the back-EMF exceeds `V_s + R·I_max`, the two ranges no longer
+    /// overlap: the bridge's freewheel diodes conduct and the back-EMF, not the drive,
+    /// sets the (braking) current, so the supply bound nearest the drive range wins.
+    pub fn current_limits(&self, speed: f64) -> (f64, f64) {
+        let p = &self.params;
+        let emf = p.back_emf_constant * speed;
+        let supply_lo = (-p.supply_voltage - emf) / p.terminal_resistance;
+        let supply_hi = (p.supply_voltage - emf) / p.terminal_resistance;
+        if supply_hi < -p.drive_current_limit {
+            (supply_hi, supply_hi)
+        } else if supply_lo > p.drive_current_limit {
+            (supply_lo, supply_lo)
+        } else {
+            (
+                supply_lo.max(-p.drive_current_limit),
+                supply_hi.min(p.drive_current_limit),
+            )
+        }
+    }
+
+    fn current_target(&self, command: f64, speed: f64) -> f64 {
+        let (lo, hi) = self.current_limits(speed);
+        // max/min rather than clamp: never panics, even on a non-finite speed.
+        command.max(lo).min(hi)
+    }
+
+    fn friction(&self, speed: f64) -> f64 {
+        let p = &self.params;
+        p.coulomb_friction_torque * (speed / p.friction_regularisation_speed).tanh()
+            + p.viscous_friction * speed
+    }
+
+    fn derivatives(&self, x: &[f64; N_STATES], inputs: &MotorInputs) -> [f64; N_STATES] {
+        let p = &self.params;
+        let speed = x[1];
+        let current = x[2];
+        let target = self.current_target(inputs.current_command, speed);
+        let di = (target - current) / p.current_time_constant;
+        let friction = self.friction(speed);
+        let accel =
+            (p.torque_constant * current - friction - inputs.load_torque) / p.total_inertia();
+        let voltage = p.terminal_resistance * current
+            + p.terminal_inductance * di
+            + p.back_emf_constant * speed;
+        [
+            speed,
+            accel,
+            di,
+            (current * current - x[3]) / p.thermal_time_constant,
+            voltage * current,
+            p.terminal_resistance * current * current,
+            friction * speed,
+            inputs.load_torque * speed,
+        ]
+    }
+
+    /// Advances by `h` with inputs held constant.
+    pub fn step(&mut self, inputs: &MotorInputs, h: f64) {
+        let s = &self.state;
+        let x = [
+            s.angle,
+            s.speed,
+            s.current,
+            s.filtered_current_squared,
+            s.electrical_energy,
+            s.copper_loss,
+            s.friction_loss,
+            s.load_work,
+        ];
+        let x = integrate(&x, h, self.params.internal_step, |x| {
+            self.derivatives(x, inputs)
+        });
+        self.state = MotorState {
+            angle: x[0],
+            speed: x[1],
+            current: x[2],
+            filtered_current_squared: x[3],
+            electrical_energy: x[4],
+            copper_loss: x[5],
+            friction_loss: x[6],
+            load_work: x[7],
+        };
+    }
+
+    /// Outputs at the current state with the current inputs (feedthrough of the
+    /// acceleration and the L·di/dt voltage).
+    pub fn outputs(&self, inputs: &MotorInputs) -> MotorOutputs {
+        let p = &self.params;
+        let s = &self.state;
+        let target = self.current_target(inputs.current_command, s.speed);
+        let di = (target - s.current) / p.current_time_constant;
+        let friction = self.friction(s.speed);
+        let torque = p.torque_constant * s.current;
+        let back_emf = p.back_emf_constant * s.speed;
+        let voltage = p.terminal_resistance * s.current + p.terminal_inductance * di + back_emf;
+        MotorOutputs {
+            angle: s.angle,
+            speed: s.speed,
+            acceleration: (torque - friction - inputs.load_torque) / p.total_inertia(),
+            current: s.current,
+            current_target: target,
+            electromagnetic_torque: torque,
+            friction_torque: friction,
+            terminal_voltage: voltage,
+            back_emf,
+            electrical_power: voltage * s.current,
+            electrical_energy: s.electrical_energy,
+            copper_loss: s.copper_loss,
+            friction_loss: s.friction_loss,
+            load_work: s.load_work,
+            kinetic_energy: 0.5 * p.total_inertia() * s.speed * s.speed,
+            magnetic_energy: 0.5 * p.terminal_inductance * s.current * s.current,
+            filtered_current_squared: s.filtered_current_squared,
+            thermal_warning: s.filtered_current_squared > p.nominal_current * p.nominal_current,
+            current_limited: target != inputs.current_command,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(motor: &mut Motor, inputs: &MotorInputs, t_end: f64) {
+        let h = 1e-3;
+        let n = (t_end / h).round() as usize;
+        for _ in 0..n {
+            motor.step(inputs, h);
+        }
+    }
+
+    #[test]
+    fn free_run_speed_within_5_percent_of_datasheet() {
+        for (preset, rpm) in [
+            (MotorPreset::Ec45Flat, 5600.0),
+            (MotorPreset::Ec90Flat, 3190.0),
+        ] {
+            let mut motor = Motor::new(MotorParams::preset(preset)).unwrap();
+            // 25 A command: well above what the supply allows near no-load speed.
+            let inputs = MotorInputs {
+                current_command: 25.0,
+                load_torque: 0.0,
+            };
+            run(&mut motor, &inputs, 3.0);
+            let speed_rpm = motor.state().speed / RPM;
+            let err = (speed_rpm - rpm) / rpm;
+            eprintln!(
+                "{preset:?}: free-run {speed_rpm:.1} rpm vs datasheet {rpm} rpm ({:+.2} %)",
+                100.0 * err
+            );
+            assert!(err.abs() < 0.05, "{preset:?}: {speed_rpm} rpm");
+            // Steady state: the drive supplies only the friction current.
+            let out = motor.outputs(&inputs);
+            assert!(out.current_limited);
+            let p = motor.params();
+            let friction_current = p.coulomb_friction_torque / p.torque_constant;
+            assert!((out.current - friction_current).abs() < 1e-3 * friction_current.max(1.0));
+        }
+    }
+
+    #[test]
+    fn stall_current_and_torque_match_datasheet() {
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let mut params = MotorParams::preset(preset);
+            // Remove the ESCON's 30 A peak limit so only the supply limits the current,
+            // as in the datasheet's stall definition, and hold the rotor at standstill
+            // with a huge attached inertia.
+            params.drive_current_limit = 1000.0;
+            params.extra_inertia = 1e9;
+            let mut motor = Motor::new(params.clone()).unwrap();
+            let inputs = MotorInputs {
+                current_command: 500.0,
+                load_torque: 0.0,
+            };
+            run(&mut motor, &inputs, 0.5);
+            let out = motor.outputs(&inputs);
+            assert!(motor.state().speed.abs() < 1e-6);
+            let v_over_r = params.supply_voltage / params.terminal_resistance;
+            assert!((out.current - v_over_r).abs() < 1e-3 * v_over_r);
+            let cur_err =
+                (out.current - params.datasheet_stall_current) / params.datasheet_stall_current;
+            let torque_err = (out.electromagnetic_torque - params.datasheet_stall_torque)
+                / params.datasheet_stall_torque;
+            eprintln!(
+                "{preset:?}: stall {:.2} A ({:+.2} %), {:.4} N·m ({:+.2} %)",
+                out.current,
+                100.0 * cur_err,
+                out.electromagnetic_torque,
+                100.0 * torque_err
+            );
+            assert!(cur_err.abs() < 0.02, "stall current {}", out.current);
+            assert!(
+                torque_err.abs() < 0.02,
+                "stall torque {}",
+                out.electromagnetic_torque
+            );
+            assert!(
+                (out.electromagnetic_torque - params.torque_constant * out.current).abs() < 1e-12
+            );
+            // Stalled: all electrical power goes to copper.
+            assert!((out.terminal_voltage - params.supply_voltage).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn drive_peak_limit_caps_current() {
+        let mut motor = Motor::new(MotorParams {
+            extra_inertia: 1e9,
+            ..MotorParams::ec90_flat()
+        })
+        .unwrap();
+        let inputs = MotorInputs {
+            current_command: 60.0,
+            load_torque: 0.0,
+        };
+        run(&mut motor, &inputs, 0.5);
+        assert!((motor.state().current - 30.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn overspeed_braking_current_is_symmetric() {
+        let motor = Motor::new(MotorParams::ec45_flat()).unwrap();
+        let p = motor.params();
+        // Driven to 3× no-load speed in either direction: back-EMF ≈ 72 V ≫ 24 V + R·30 A.
+        let w = 3.0 * 24.0 / p.back_emf_constant;
+        let (lo_p, hi_p) = motor.current_limits(w);
+        let (lo_n, hi_n) = motor.current_limits(-w);
+        assert_eq!(lo_p, hi_p);
+        assert!((lo_p + lo_n).abs() < 1e-12 && (hi_p + hi_n).abs() < 1e-12);
+        assert!((hi_p - (24.0 - p.back_emf_constant * w) / p.terminal_resistance).abs() < 1e-9);
+        // At standstill both limits are the drive's.
+        assert_eq!(motor.current_limits(0.0), (-30.0, 30.0));
+    }
+
+    #[test]
+    fn current_loop_is_first_order_lag() {
+        // Held rotor, small command: i(t) = i_cmd (1 − e^(−t/τ)).
+        let params = MotorParams {
+            extra_inertia: 1e9,
+            ..MotorParams::ec45_flat()
+        };
+        let tau = params.current_time_constant;
+        let mut motor = Motor::new(params).unwrap();
+        let inputs = MotorInputs {
+            current_command: 2.0,
+            load_torque: 0.0,
+        };
+        motor.step(&inputs, tau);
+        let expected = 2.0 * (1.0 - (-1.0f64).exp());
+        assert!(
+            (motor.state().current - expected).abs() < 1e-9,
+            "{}",
+            motor.state().current
+        );
+    }
+
+    fn energy_residual(params: MotorParams) -> (f64, f64) {
+        let mut motor = Motor::new(params).unwrap();
+        let h = 1e-3;
+        let e0 = motor.outputs(&MotorInputs::default());
+        for k in 0..4000 {
+            let t = k as f64 * h;
+            // Varying current (reversing) and a load that is sometimes driven, sometimes
+            // driving (negative work).
+            let inputs = MotorInputs {
+                current_command: 3.0 * (2.0 * std::f64::consts::PI * 0.7 * t).sin() + 1.0,
+                load_torque: 0.02 + 0.05 * (2.0 * std::f64::consts::PI * 0.3 * t).cos(),
+            };
+            motor.step(&inputs, h);
+        }
+        let out = motor.outputs(&MotorInputs::default());
+        let lhs = out.electrical_energy;
+        let rhs = out.copper_loss
+            + out.friction_loss
+            + out.load_work
+            + (out.kinetic_energy - e0.kinetic_energy)
+            + (out.magnetic_energy - e0.magnetic_energy);
+        ((lhs - rhs) / lhs.abs(), lhs)
+    }
+
+    #[test]
+    fn energy_balance_closes_within_one_percent() {
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let (rel, e_in) = energy_residual(MotorParams::preset(preset));
+            eprintln!(
+                "{preset:?}: E_in = {e_in:.3} J, balance error {:.4} %",
+                100.0 * rel
+            );
+            assert!(rel.abs() < 0.01, "{preset:?}: {rel}");
+            // With k_e = k_t the balance is exact up to integration error: this checks
+            // the accumulators themselves, not just the datasheet's rounding.
+            let mut p = MotorParams::preset(preset);
+            p.back_emf_constant = p.torque_constant;
+            let (rel, _) = energy_residual(p);
+            assert!(rel.abs() < 1e-8, "{preset:?} ideal: {rel}");
+        }
+    }
+
+    #[test]
+    fn thermal_warning_after_sustained_overcurrent_only() {
+        let params = MotorParams {
+            extra_inertia: 1e9,
+            ..MotorParams::ec45_flat()
+        };
+        let tau = params.thermal_time_constant;
+        let mut motor = Motor::new(params).unwrap();
+        let over = MotorInputs {
+            current_command: 6.0,
+            load_torque: 0.0,
+        };
+        motor.step(&over, 0.1 * tau);
+        assert!(
+            !motor.outputs(&over).thermal_warning,
+            "a short peak must not warn"
+        );
+        motor.step(&over, 2.0 * tau);
+        assert!(motor.outputs(&over).thermal_warning);
+        let mut motor = Motor::new(MotorParams {
+            extra_inertia: 1e9,
+            ..MotorParams::ec45_flat()
+        })
+        .unwrap();
+        let cont = MotorInputs {
+            current_command: 3.5,
+            load_torque: 0.0,
+        };
+        motor.step(&cont, 5.0 * tau);
+        assert!(!motor.outputs(&cont).thermal_warning);
+    }
+
+    #[test]
+    fn step_size_independence() {
+        let inputs = MotorInputs {
+            current_command: 4.0,
+            load_torque: 0.05,
+        };
+        let mut a = Motor::new(MotorParams::ec45_flat()).unwrap();
+        let mut b = a.clone();
+        for _ in 0..10 {
+            a.step(&inputs, 1e-3);
+        }
+        b.step(&inputs, 1e-2);
+        let (sa, sb) = (a.state(), b.state());
+        assert!((sa.angle - sb.angle).abs() < 1e-12);
+        assert!((sa.speed - sb.speed).abs() < 1e-12 * sa.speed.abs().max(1.0));
+        assert!((sa.current - sb.current).abs() < 1e-12);
+        assert!((sa.electrical_energy - sb.electrical_energy).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let p = MotorParams {
+            torque_constant: -1.0,
+            ..MotorParams::default()
+        };
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.name, "torque_constant");
+        assert!(e.allowed.contains("> 0"));
+        let p = MotorParams {
+            internal_step: 0.0,
+            ..MotorParams::default()
+        };
+        assert_eq!(p.validate().unwrap_err().name, "internal_step");
+    }
+
+    #[test]
+    fn params_round_trip_through_serde() {
+        let p = MotorParams::ec90_flat();
+        let json = serde_json::to_string(&p).unwrap();
+        let back: MotorParams = serde_json::from_str(&json).unwrap();
+        assert_eq!(p, back);
+    }
+}

@@ -1,0 +1,195 @@
+//! `cargo xtask <command>`: the project's build automation.
+//!
+//! - `fmus [--bless]`: build every FMU crate under `fmus/` in release mode and write
+//!   `target/fmus/fmi2/<Model>.fmu` and `target/fmus/fmi3/<Model>.fmu`. The modelDescription
+//!   inside each archive is read from the binary it ships with; it must equal the checked-in
+//!   copy under `modelDescriptions/` (`--bless` rewrites the copies instead of failing).
+//! - `test`: everything CI runs: formatting, FMUs, the Python venv with pinned fmpy, `cargo
+//!   test --workspace --release`, and the pytest suite in `tests/python`.
+//! - `demo`: package the FMUs, then run the default closed-loop system with `exocosim`.
+
+mod package;
+
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("xtask: error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ws = Workspace::discover()?;
+    match args.first().map(String::as_str) {
+        Some("fmus") => {
+            package::package_all(&ws, args.iter().any(|a| a == "--bless"))?;
+        }
+        Some("test") => test(&ws)?,
+        Some("demo") => demo(&ws)?,
+        _ => bail!(
+            "usage: cargo xtask fmus [--bless] | test | demo\n\
+             fmus  build and package every FMU into target/fmus/{{fmi2,fmi3}}/\n\
+             test  run every test (Rust and Python), as CI does\n\
+             demo  package the FMUs and run the default system"
+        ),
+    }
+    Ok(())
+}
+
+/// Paths of the workspace, from `cargo metadata`.
+pub struct Workspace {
+    pub root: PathBuf,
+    pub target: PathBuf,
+    pub metadata: serde_json::Value,
+}
+
+impl Workspace {
+    fn discover() -> Result<Workspace> {
+        let out = Command::new(cargo())
+            .args(["metadata", "--format-version", "1", "--no-deps"])
+            .output()
+            .context("running cargo metadata")?;
+        if !out.status.success() {
+            bail!(
+                "cargo metadata failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let metadata: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+        let root = PathBuf::from(
+            metadata["workspace_root"]
+                .as_str()
+                .context("workspace_root")?,
+        );
+        let target = PathBuf::from(
+            metadata["target_directory"]
+                .as_str()
+                .context("target_directory")?,
+        );
+        Ok(Workspace {
+            root,
+            target,
+            metadata,
+        })
+    }
+
+    pub fn fmu_dir(&self) -> PathBuf {
+        self.target.join("fmus")
+    }
+}
+
+pub fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned())
+}
+
+/// Run a command in the workspace root; fail with the command line if it fails.
+pub fn run_cmd(ws: &Workspace, cmd: &mut Command) -> Result<()> {
+    cmd.current_dir(&ws.root);
+    let shown = format!("{cmd:?}");
+    eprintln!("xtask: {shown}");
+    let status = cmd.status().with_context(|| format!("starting {shown}"))?;
+    if !status.success() {
+        bail!("{shown} failed with {status}");
+    }
+    Ok(())
+}
+
+/// Create (once per requirements file content) the test venv and return its python.
+fn venv(ws: &Workspace) -> Result<PathBuf> {
+    let dir = ws.target.join("venv");
+    let python = if cfg!(windows) {
+        dir.join("Scripts").join("python.exe")
+    } else {
+        dir.join("bin").join("python")
+    };
+    let requirements = ws.root.join("tests").join("requirements.txt");
+    let wanted = std::fs::read_to_string(&requirements)
+        .with_context(|| format!("reading {}", requirements.display()))?;
+    let stamp = dir.join("requirements.installed");
+    if python.exists() && std::fs::read_to_string(&stamp).ok().as_deref() == Some(&wanted) {
+        return Ok(python);
+    }
+    let host_python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_owned());
+    run_cmd(
+        ws,
+        Command::new(&host_python).args(["-m", "venv"]).arg(&dir),
+    )?;
+    run_cmd(
+        ws,
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "-r"])
+            .arg(&requirements),
+    )?;
+    std::fs::write(&stamp, wanted)?;
+    Ok(python)
+}
+
+fn exocosim_bin(ws: &Workspace) -> PathBuf {
+    ws.target
+        .join("release")
+        .join(format!("exocosim{}", std::env::consts::EXE_SUFFIX))
+}
+
+fn test(ws: &Workspace) -> Result<()> {
+    let started = std::time::Instant::now();
+    run_cmd(ws, Command::new(cargo()).args(["fmt", "--all", "--check"]))?;
+    package::package_all(ws, false)?;
+    let python = venv(ws)?;
+    run_cmd(
+        ws,
+        Command::new(cargo())
+            .args(["test", "--workspace", "--release"])
+            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir()),
+    )?;
+    run_cmd(
+        ws,
+        Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),
+    )?;
+    run_cmd(
+        ws,
+        Command::new(&python)
+            .args(["-m", "pytest", "-q", "tests/python"])
+            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir())
+            .env("EXOCOSIM_BIN", exocosim_bin(ws))
+            .env("EXOCOSIM_TARGET_DIR", &ws.target),
+    )?;
+    eprintln!(
+        "xtask: all tests passed in {:.0} s",
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn demo(ws: &Workspace) -> Result<()> {
+    package::package_all(ws, false)?;
+    run_cmd(
+        ws,
+        Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),
+    )?;
+    let out = ws.target.join("demo");
+    std::fs::create_dir_all(&out)?;
+    let system = ws.root.join("systems").join("ec45-spt1p-wall-chirp.ssd");
+    let csv = out.join("ec45-spt1p-wall-chirp.csv");
+    let mcap = out.join("ec45-spt1p-wall-chirp.mcap");
+    run_cmd(
+        ws,
+        Command::new(exocosim_bin(ws))
+            .arg("run")
+            .arg(&system)
+            .arg("--output")
+            .arg(&csv)
+            .arg("--output")
+            .arg(&mcap)
+            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir()),
+    )?;
+    eprintln!("xtask: results in {} and {}", display(&csv), display(&mcap));
+    Ok(())
+}
+
+fn display(p: &Path) -> String {
+    p.display().to_string()
+}
