@@ -1,0 +1,1123 @@
+//! FMI 3.0 Co-Simulation: the C API (types declared from the standard's text) and
+//! [`Fmi3Instance`].
+
+use std::collections::HashMap;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::path::Path;
+
+use super::logging::{self, LogContext};
+use super::{Claim, ImportError, check_len};
+use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
+use crate::model_description::{DeclaredType, ModelDescription, ValueKind};
+
+type Instance = *mut c_void;
+type FmuState = *mut c_void;
+type Vr = u32; // fmi3ValueReference = uint32_t
+type Status = c_int; // fmi3Status enum
+
+const OK: Status = 0;
+const WARNING: Status = 1;
+const DISCARD: Status = 2;
+const FATAL: Status = 4;
+
+type LogMessageFn = unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char);
+type IntermediateUpdateFn =
+    unsafe extern "C" fn(*mut c_void, f64, bool, bool, bool, bool, *mut bool, *mut f64);
+type InstantiateCsFn = unsafe extern "C" fn(
+    *const c_char,                // instanceName
+    *const c_char,                // instantiationToken
+    *const c_char,                // resourcePath
+    bool,                         // visible
+    bool,                         // loggingOn
+    bool,                         // eventModeUsed
+    bool,                         // earlyReturnAllowed
+    *const Vr,                    // requiredIntermediateVariables
+    usize,                        // nRequiredIntermediateVariables
+    *mut c_void,                  // instanceEnvironment
+    Option<LogMessageFn>,         // logMessage
+    Option<IntermediateUpdateFn>, // intermediateUpdate
+) -> Instance;
+type FreeInstanceFn = unsafe extern "C" fn(Instance);
+type SetDebugLoggingFn =
+    unsafe extern "C" fn(Instance, bool, usize, *const *const c_char) -> Status;
+type EnterInitFn = unsafe extern "C" fn(Instance, bool, f64, f64, bool, f64) -> Status;
+type InstanceFn = unsafe extern "C" fn(Instance) -> Status;
+type GetFn<T> = unsafe extern "C" fn(Instance, *const Vr, usize, *mut T, usize) -> Status;
+type SetFn<T> = unsafe extern "C" fn(Instance, *const Vr, usize, *const T, usize) -> Status;
+type GetBinaryFn =
+    unsafe extern "C" fn(Instance, *const Vr, usize, *mut usize, *mut *const u8, usize) -> Status;
+type SetBinaryFn = unsafe extern "C" fn(
+    Instance,
+    *const Vr,
+    usize,
+    *const usize,
+    *const *const u8,
+    usize,
+) -> Status;
+type GetStateFn = unsafe extern "C" fn(Instance, *mut FmuState) -> Status;
+type SetStateFn = unsafe extern "C" fn(Instance, FmuState) -> Status;
+type StateSizeFn = unsafe extern "C" fn(Instance, FmuState, *mut usize) -> Status;
+type SerializeFn = unsafe extern "C" fn(Instance, FmuState, *mut u8, usize) -> Status;
+type DeserializeFn = unsafe extern "C" fn(Instance, *const u8, usize, *mut FmuState) -> Status;
+type DoStepFn = unsafe extern "C" fn(
+    Instance,
+    f64,       // currentCommunicationPoint
+    f64,       // communicationStepSize
+    bool,      // noSetFMUStatePriorToCurrentPoint
+    *mut bool, // eventHandlingNeeded
+    *mut bool, // terminateSimulation
+    *mut bool, // earlyReturn
+    *mut f64,  // lastSuccessfulTime
+) -> Status;
+
+/// The resolved functions; see the FMI 2.0 counterpart for the `Option` policy.
+#[derive(Clone, Copy)]
+pub(super) struct Api {
+    instantiate: InstantiateCsFn,
+    free_instance: FreeInstanceFn,
+    set_debug_logging: Option<SetDebugLoggingFn>,
+    enter_initialization_mode: Option<EnterInitFn>,
+    exit_initialization_mode: Option<InstanceFn>,
+    terminate: Option<InstanceFn>,
+    reset: Option<InstanceFn>,
+    get_float32: Option<GetFn<f32>>,
+    get_float64: Option<GetFn<f64>>,
+    get_int8: Option<GetFn<i8>>,
+    get_uint8: Option<GetFn<u8>>,
+    get_int16: Option<GetFn<i16>>,
+    get_uint16: Option<GetFn<u16>>,
+    get_int32: Option<GetFn<i32>>,
+    get_uint32: Option<GetFn<u32>>,
+    get_int64: Option<GetFn<i64>>,
+    get_uint64: Option<GetFn<u64>>,
+    get_boolean: Option<GetFn<bool>>,
+    get_string: Option<GetFn<*const c_char>>,
+    get_binary: Option<GetBinaryFn>,
+    set_float32: Option<SetFn<f32>>,
+    set_float64: Option<SetFn<f64>>,
+    set_int8: Option<SetFn<i8>>,
+    set_uint8: Option<SetFn<u8>>,
+    set_int16: Option<SetFn<i16>>,
+    set_uint16: Option<SetFn<u16>>,
+    set_int32: Option<SetFn<i32>>,
+    set_uint32: Option<SetFn<u32>>,
+    set_int64: Option<SetFn<i64>>,
+    set_uint64: Option<SetFn<u64>>,
+    set_boolean: Option<SetFn<bool>>,
+    set_string: Option<SetFn<*const c_char>>,
+    set_binary: Option<SetBinaryFn>,
+    get_fmu_state: Option<GetStateFn>,
+    set_fmu_state: Option<SetStateFn>,
+    free_fmu_state: Option<GetStateFn>,
+    serialized_fmu_state_size: Option<StateSizeFn>,
+    serialize_fmu_state: Option<SerializeFn>,
+    deserialize_fmu_state: Option<DeserializeFn>,
+    do_step: Option<DoStepFn>,
+}
+
+impl Api {
+    pub(super) fn load(lib: &libloading::Library, path: &Path) -> Result<Api, ImportError> {
+        fn opt<T: Copy>(lib: &libloading::Library, name: &str) -> Option<T> {
+            // SAFETY: the symbol type is the FMI 3.0 signature of that function name.
+            unsafe { lib.get::<T>(name.as_bytes()) }.ok().map(|s| *s)
+        }
+        fn req<T: Copy>(
+            lib: &libloading::Library,
+            path: &Path,
+            name: &'static str,
+        ) -> Result<T, ImportError> {
+            opt(lib, name).ok_or_else(|| ImportError::MissingRequiredFunction {
+                library: path.to_path_buf(),
+                function: name,
+            })
+        }
+        Ok(Api {
+            instantiate: req(lib, path, "fmi3InstantiateCoSimulation")?,
+            free_instance: req(lib, path, "fmi3FreeInstance")?,
+            set_debug_logging: opt(lib, "fmi3SetDebugLogging"),
+            enter_initialization_mode: opt(lib, "fmi3EnterInitializationMode"),
+            exit_initialization_mode: opt(lib, "fmi3ExitInitializationMode"),
+            terminate: opt(lib, "fmi3Terminate"),
+            reset: opt(lib, "fmi3Reset"),
+            get_float32: opt(lib, "fmi3GetFloat32"),
+            get_float64: opt(lib, "fmi3GetFloat64"),
+            get_int8: opt(lib, "fmi3GetInt8"),
+            get_uint8: opt(lib, "fmi3GetUInt8"),
+            get_int16: opt(lib, "fmi3GetInt16"),
+            get_uint16: opt(lib, "fmi3GetUInt16"),
+            get_int32: opt(lib, "fmi3GetInt32"),
+            get_uint32: opt(lib, "fmi3GetUInt32"),
+            get_int64: opt(lib, "fmi3GetInt64"),
+            get_uint64: opt(lib, "fmi3GetUInt64"),
+            get_boolean: opt(lib, "fmi3GetBoolean"),
+            get_string: opt(lib, "fmi3GetString"),
+            get_binary: opt(lib, "fmi3GetBinary"),
+            set_float32: opt(lib, "fmi3SetFloat32"),
+            set_float64: opt(lib, "fmi3SetFloat64"),
+            set_int8: opt(lib, "fmi3SetInt8"),
+            set_uint8: opt(lib, "fmi3SetUInt8"),
+            set_int16: opt(lib, "fmi3SetInt16"),
+            set_uint16: opt(lib, "fmi3SetUInt16"),
+            set_int32: opt(lib, "fmi3SetInt32"),
+            set_uint32: opt(lib, "fmi3SetUInt32"),
+            set_int64: opt(lib, "fmi3SetInt64"),
+            set_uint64: opt(lib, "fmi3SetUInt64"),
+            set_boolean: opt(lib, "fmi3SetBoolean"),
+            set_string: opt(lib, "fmi3SetString"),
+            set_binary: opt(lib, "fmi3SetBinary"),
+            get_fmu_state: opt(lib, "fmi3GetFMUState"),
+            set_fmu_state: opt(lib, "fmi3SetFMUState"),
+            free_fmu_state: opt(lib, "fmi3FreeFMUState"),
+            serialized_fmu_state_size: opt(lib, "fmi3SerializedFMUStateSize"),
+            serialize_fmu_state: opt(lib, "fmi3SerializeFMUState"),
+            deserialize_fmu_state: opt(lib, "fmi3DeserializeFMUState"),
+            do_step: opt(lib, "fmi3DoStep"),
+        })
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Instantiated,
+    Initialization,
+    Stepping,
+    Terminated,
+}
+
+/// One FMI 3.0 co-simulation instance.
+pub struct Fmi3Instance {
+    api: Api,
+    instance: Instance,
+    /// The `instanceEnvironment` given to the FMU; freed after `fmi3FreeInstance`.
+    env: *mut LogContext,
+    name: String,
+    phase: Phase,
+    fatal: bool,
+    states: Vec<FmuState>,
+    /// Declared type of every (scalar) variable, by value reference (unique in FMI 3.0).
+    types: HashMap<u32, DeclaredType>,
+    _c_strings: [CString; 3],
+    fmu: Claim,
+}
+
+// SAFETY: as for `Fmi2Instance`: FMI 3.0 allows calls from any thread if they are not
+// concurrent, and every use of the raw pointers goes through `&mut self`. Not `Sync`.
+unsafe impl Send for Fmi3Instance {}
+
+/// A per-declared-type getter / setter (one C call for value references of one type).
+type GetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &mut [T]) -> Result<(), FmuError>;
+type SetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &[T]) -> Result<(), FmuError>;
+
+/// Call one typed FMI 3.0 getter and convert the values to the trait's carrier type.
+macro_rules! get_typed {
+    ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $out:expr, $conv:expr) => {{
+        let f = $self.api.$field.ok_or_else(|| $self.missing($name))?;
+        let vrs: &[u32] = $vrs;
+        let mut buf: Vec<$cty> = vec![<$cty>::default(); vrs.len()];
+        // SAFETY: both buffers hold vrs.len() elements; scalars only, so nValues = nvr.
+        let s = unsafe {
+            f(
+                $self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                buf.as_mut_ptr(),
+                vrs.len(),
+            )
+        };
+        $self.check($name, s)?;
+        for (o, v) in $out.iter_mut().zip(buf) {
+            *o = $conv(v);
+        }
+        Ok(())
+    }};
+}
+
+/// Call one typed FMI 3.0 setter after converting (range-checked) from the carrier type.
+macro_rules! set_typed {
+    ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $vals:expr) => {{
+        let f = $self.api.$field.ok_or_else(|| $self.missing($name))?;
+        let vrs: &[u32] = $vrs;
+        let mut buf: Vec<$cty> = Vec::with_capacity(vrs.len());
+        for (vr, v) in vrs.iter().zip($vals.iter()) {
+            buf.push(<$cty>::try_from(*v).map_err(|_| {
+                $self.other(format!(
+                    "{}: value {} for value reference {} does not fit {}",
+                    $name,
+                    v,
+                    vr,
+                    stringify!($cty)
+                ))
+            })?);
+        }
+        // SAFETY: both buffers hold vrs.len() elements.
+        let s = unsafe {
+            f(
+                $self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                buf.as_ptr(),
+                vrs.len(),
+            )
+        };
+        $self.check($name, s)
+    }};
+}
+
+impl Fmi3Instance {
+    pub(super) fn new(
+        fmu: Claim,
+        api: Api,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Fmi3Instance, FmuError> {
+        let other = |message: String| FmuError::Other {
+            instance: instance_name.to_string(),
+            message,
+        };
+        let md = fmu.model_description();
+        let c_name = CString::new(instance_name)
+            .map_err(|_| other("instance name contains a NUL byte".into()))?;
+        let c_token = CString::new(md.instantiation_token.as_str())
+            .map_err(|_| other("instantiationToken contains a NUL byte".into()))?;
+        // FMI 3.0: absolute path of the resources directory, with a trailing separator.
+        let mut resources = std::path::absolute(fmu.resources_dir())
+            .unwrap_or_else(|_| fmu.resources_dir())
+            .to_string_lossy()
+            .into_owned();
+        resources.push(std::path::MAIN_SEPARATOR);
+        let c_resources = CString::new(resources)
+            .map_err(|_| other("resource path contains a NUL byte".into()))?;
+        let types = md
+            .variables
+            .iter()
+            .map(|v| (v.value_reference, v.declared_type))
+            .collect();
+        let env = Box::into_raw(Box::new(LogContext {
+            instance_name: instance_name.to_string(),
+            model_name: md.model_name.clone(),
+        }));
+        // SAFETY: FMI 3.0 signature; strings are NUL-terminated; env lives until after
+        // fmi3FreeInstance.
+        let instance = unsafe {
+            (api.instantiate)(
+                c_name.as_ptr(),
+                c_token.as_ptr(),
+                c_resources.as_ptr(),
+                false,
+                logging_on,
+                false, // eventModeUsed
+                false, // earlyReturnAllowed
+                std::ptr::null(),
+                0,
+                env.cast(),
+                Some(logging::fmi3_log_message),
+                None,
+            )
+        };
+        if instance.is_null() {
+            // SAFETY: no instance exists that could hold env.
+            drop(unsafe { Box::from_raw(env) });
+            return Err(FmuError::Status {
+                instance: instance_name.to_string(),
+                function: "fmi3InstantiateCoSimulation",
+                status: "NULL (instantiation failed)",
+            });
+        }
+        let mut inst = Fmi3Instance {
+            api,
+            instance,
+            env,
+            name: instance_name.to_string(),
+            phase: Phase::Instantiated,
+            fatal: false,
+            states: Vec::new(),
+            types,
+            _c_strings: [c_name, c_token, c_resources],
+            fmu,
+        };
+        if logging_on && let Some(f) = inst.api.set_debug_logging {
+            // SAFETY: FMI 3.0 signature; nCategories = 0 enables all categories.
+            let s = unsafe { f(inst.instance, true, 0, std::ptr::null()) };
+            inst.check("fmi3SetDebugLogging", s)?;
+        }
+        Ok(inst)
+    }
+
+    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmuError> {
+        match status {
+            OK | WARNING => Ok(()),
+            s => {
+                if s == FATAL {
+                    self.fatal = true;
+                }
+                Err(FmuError::Status {
+                    instance: self.name.clone(),
+                    function,
+                    status: logging::status_name("fmi3", s),
+                })
+            }
+        }
+    }
+
+    fn missing(&self, function: &'static str) -> FmuError {
+        FmuError::MissingFunction {
+            instance: self.name.clone(),
+            function,
+        }
+    }
+
+    fn other(&self, message: String) -> FmuError {
+        FmuError::Other {
+            instance: self.name.clone(),
+            message,
+        }
+    }
+
+    fn alive(&self, function: &'static str) -> Result<(), FmuError> {
+        if self.fatal {
+            Err(self.other(format!(
+                "{function}: not called, the FMU reported fmi3Fatal earlier"
+            )))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn call_instance(
+        &mut self,
+        f: Option<InstanceFn>,
+        function: &'static str,
+    ) -> Result<(), FmuError> {
+        self.alive(function)?;
+        let f = f.ok_or_else(|| self.missing(function))?;
+        // SAFETY: FMI 3.0 signature, valid instance.
+        let s = unsafe { f(self.instance) };
+        self.check(function, s)
+    }
+
+    /// The declared type shared by all `vrs` (`Ok(None)` if they mix types), checking that
+    /// each is a known variable of the expected value kind.
+    fn uniform_type(
+        &self,
+        vrs: &[u32],
+        kind: ValueKind,
+        op: &str,
+    ) -> Result<Option<DeclaredType>, FmuError> {
+        let mut first = None;
+        let mut uniform = true;
+        for vr in vrs {
+            let ty = self.type_of(*vr, kind, op)?;
+            match first {
+                None => first = Some(ty),
+                Some(t) if t != ty => uniform = false,
+                Some(_) => {}
+            }
+        }
+        Ok(if uniform { first } else { None })
+    }
+
+    fn type_of(&self, vr: u32, kind: ValueKind, op: &str) -> Result<DeclaredType, FmuError> {
+        match self.types.get(&vr) {
+            Some(t) if t.kind() == kind => Ok(*t),
+            Some(t) => Err(self.other(format!(
+                "{op}: value reference {vr} is a {t:?} variable, not {kind:?}"
+            ))),
+            None => Err(self.other(format!(
+                "{op}: value reference {vr} is not a scalar variable of this FMU"
+            ))),
+        }
+    }
+
+    /// Distinct declared types of `vrs`, in first-seen order, with their positions.
+    fn groups(
+        &self,
+        vrs: &[u32],
+        kind: ValueKind,
+        op: &str,
+    ) -> Result<Vec<(DeclaredType, Vec<usize>)>, FmuError> {
+        let mut groups: Vec<(DeclaredType, Vec<usize>)> = Vec::new();
+        for (i, vr) in vrs.iter().enumerate() {
+            let ty = self.type_of(*vr, kind, op)?;
+            match groups.iter_mut().find(|(t, _)| *t == ty) {
+                Some((_, idx)) => idx.push(i),
+                None => groups.push((ty, vec![i])),
+            }
+        }
+        Ok(groups)
+    }
+
+    fn get_real_typed(
+        &mut self,
+        ty: DeclaredType,
+        vrs: &[u32],
+        out: &mut [f64],
+    ) -> Result<(), FmuError> {
+        match ty {
+            DeclaredType::Float64 => {
+                let f = self
+                    .api
+                    .get_float64
+                    .ok_or_else(|| self.missing("fmi3GetFloat64"))?;
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        out.as_mut_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3GetFloat64", s)
+            }
+            _ => get_typed!(
+                self,
+                get_float32,
+                "fmi3GetFloat32",
+                f32,
+                vrs,
+                out,
+                f64::from
+            ),
+        }
+    }
+
+    fn set_real_typed(
+        &mut self,
+        ty: DeclaredType,
+        vrs: &[u32],
+        vals: &[f64],
+    ) -> Result<(), FmuError> {
+        match ty {
+            DeclaredType::Float64 => {
+                let f = self
+                    .api
+                    .set_float64
+                    .ok_or_else(|| self.missing("fmi3SetFloat64"))?;
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        vals.as_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3SetFloat64", s)
+            }
+            _ => {
+                let f = self
+                    .api
+                    .set_float32
+                    .ok_or_else(|| self.missing("fmi3SetFloat32"))?;
+                let buf: Vec<f32> = vals.iter().map(|v| *v as f32).collect();
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3SetFloat32", s)
+            }
+        }
+    }
+
+    fn get_int_typed(
+        &mut self,
+        ty: DeclaredType,
+        vrs: &[u32],
+        out: &mut [i64],
+    ) -> Result<(), FmuError> {
+        use DeclaredType as T;
+        match ty {
+            T::Int64 | T::Enumeration => {
+                let f = self
+                    .api
+                    .get_int64
+                    .ok_or_else(|| self.missing("fmi3GetInt64"))?;
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        out.as_mut_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3GetInt64", s)
+            }
+            T::Int8 => get_typed!(self, get_int8, "fmi3GetInt8", i8, vrs, out, i64::from),
+            T::UInt8 => get_typed!(self, get_uint8, "fmi3GetUInt8", u8, vrs, out, i64::from),
+            T::Int16 => get_typed!(self, get_int16, "fmi3GetInt16", i16, vrs, out, i64::from),
+            T::UInt16 => get_typed!(self, get_uint16, "fmi3GetUInt16", u16, vrs, out, i64::from),
+            T::Int32 => get_typed!(self, get_int32, "fmi3GetInt32", i32, vrs, out, i64::from),
+            T::UInt32 => get_typed!(self, get_uint32, "fmi3GetUInt32", u32, vrs, out, i64::from),
+            // Bit pattern: values above i64::MAX come out negative (documented).
+            _ => get_typed!(
+                self,
+                get_uint64,
+                "fmi3GetUInt64",
+                u64,
+                vrs,
+                out,
+                |v: u64| v as i64
+            ),
+        }
+    }
+
+    fn set_int_typed(
+        &mut self,
+        ty: DeclaredType,
+        vrs: &[u32],
+        vals: &[i64],
+    ) -> Result<(), FmuError> {
+        use DeclaredType as T;
+        match ty {
+            T::Int64 | T::Enumeration => {
+                let f = self
+                    .api
+                    .set_int64
+                    .ok_or_else(|| self.missing("fmi3SetInt64"))?;
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        vals.as_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3SetInt64", s)
+            }
+            T::Int8 => set_typed!(self, set_int8, "fmi3SetInt8", i8, vrs, vals),
+            T::UInt8 => set_typed!(self, set_uint8, "fmi3SetUInt8", u8, vrs, vals),
+            T::Int16 => set_typed!(self, set_int16, "fmi3SetInt16", i16, vrs, vals),
+            T::UInt16 => set_typed!(self, set_uint16, "fmi3SetUInt16", u16, vrs, vals),
+            T::Int32 => set_typed!(self, set_int32, "fmi3SetInt32", i32, vrs, vals),
+            T::UInt32 => set_typed!(self, set_uint32, "fmi3SetUInt32", u32, vrs, vals),
+            _ => {
+                let f = self
+                    .api
+                    .set_uint64
+                    .ok_or_else(|| self.missing("fmi3SetUInt64"))?;
+                let buf: Vec<u64> = vals.iter().map(|v| *v as u64).collect();
+                // SAFETY: both buffers hold vrs.len() elements.
+                let s = unsafe {
+                    f(
+                        self.instance,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        buf.as_ptr(),
+                        vrs.len(),
+                    )
+                };
+                self.check("fmi3SetUInt64", s)
+            }
+        }
+    }
+
+    /// Getter over possibly mixed declared types: one C call per type, results scattered
+    /// back into request order.
+    fn get_grouped<T: Copy + Default>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+        kind: ValueKind,
+        op: &'static str,
+        call: GetTyped<T>,
+    ) -> Result<(), FmuError> {
+        check_len(&self.name, op, vrs.len(), out.len())?;
+        self.alive(op)?;
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        if let Some(ty) = self.uniform_type(vrs, kind, op)? {
+            return call(self, ty, vrs, out);
+        }
+        for (ty, idx) in self.groups(vrs, kind, op)? {
+            let sub_vrs: Vec<u32> = idx.iter().map(|i| vrs[*i]).collect();
+            let mut sub = vec![T::default(); idx.len()];
+            call(self, ty, &sub_vrs, &mut sub)?;
+            for (i, v) in idx.iter().zip(sub) {
+                out[*i] = v;
+            }
+        }
+        Ok(())
+    }
+
+    fn set_grouped<T: Copy>(
+        &mut self,
+        vrs: &[u32],
+        vals: &[T],
+        kind: ValueKind,
+        op: &'static str,
+        call: SetTyped<T>,
+    ) -> Result<(), FmuError> {
+        check_len(&self.name, op, vrs.len(), vals.len())?;
+        self.alive(op)?;
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        if let Some(ty) = self.uniform_type(vrs, kind, op)? {
+            return call(self, ty, vrs, vals);
+        }
+        for (ty, idx) in self.groups(vrs, kind, op)? {
+            let sub_vrs: Vec<u32> = idx.iter().map(|i| vrs[*i]).collect();
+            let sub: Vec<T> = idx.iter().map(|i| vals[*i]).collect();
+            call(self, ty, &sub_vrs, &sub)?;
+        }
+        Ok(())
+    }
+
+    fn check_kind(&self, vrs: &[u32], ty: DeclaredType, op: &str) -> Result<(), FmuError> {
+        for vr in vrs {
+            match self.types.get(vr) {
+                Some(t) if *t == ty => {}
+                Some(t) => {
+                    return Err(self.other(format!(
+                        "{op}: value reference {vr} is a {t:?} variable, not {ty:?}"
+                    )));
+                }
+                None => {
+                    return Err(self.other(format!(
+                        "{op}: value reference {vr} is not a scalar variable of this FMU"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn require_state_support(&self, function: &'static str) -> Result<(), FmuError> {
+        let cs = self.fmu.model_description().co_simulation.as_ref();
+        if cs.is_some_and(|c| c.can_get_and_set_fmu_state) {
+            Ok(())
+        } else {
+            Err(self.other(format!(
+                "{function}: the FMU does not declare canGetAndSetFMUState"
+            )))
+        }
+    }
+
+    fn known_state(&self, state: SavedState) -> Result<usize, FmuError> {
+        self.states
+            .iter()
+            .position(|p| *p as usize == state.0)
+            .ok_or_else(|| self.other(format!("unknown saved state {:#x}", state.0)))
+    }
+
+    fn add_state(&mut self, p: FmuState) -> SavedState {
+        self.states.push(p);
+        SavedState(p as usize)
+    }
+}
+
+impl CoSimInstance for Fmi3Instance {
+    fn instance_name(&self) -> &str {
+        &self.name
+    }
+
+    fn model_description(&self) -> &ModelDescription {
+        self.fmu.model_description()
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        self.set_grouped(
+            vrs,
+            values,
+            ValueKind::Real,
+            "set_real",
+            Self::set_real_typed,
+        )
+    }
+
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
+        self.get_grouped(
+            vrs,
+            values,
+            ValueKind::Real,
+            "get_real",
+            Self::get_real_typed,
+        )
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
+        self.set_grouped(
+            vrs,
+            values,
+            ValueKind::Integer,
+            "set_integer",
+            Self::set_int_typed,
+        )
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
+        self.get_grouped(
+            vrs,
+            values,
+            ValueKind::Integer,
+            "get_integer",
+            Self::get_int_typed,
+        )
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        const F: &str = "fmi3SetBoolean";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::Boolean, F)?;
+        let f = self.api.set_boolean.ok_or_else(|| self.missing(F))?;
+        // SAFETY: both buffers hold vrs.len() elements; Rust bool has C99 bool's ABI.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
+        const F: &str = "fmi3GetBoolean";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::Boolean, F)?;
+        let f = self.api.get_boolean.ok_or_else(|| self.missing(F))?;
+        // Read into bytes first: an FMU writing a value other than 0/1 must not produce an
+        // invalid Rust bool.
+        let mut buf = vec![0u8; vrs.len()];
+        // SAFETY: the buffer holds vrs.len() one-byte bools.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                buf.as_mut_ptr().cast::<bool>(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)?;
+        for (o, b) in values.iter_mut().zip(buf) {
+            *o = b != 0;
+        }
+        Ok(())
+    }
+
+    fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), FmuError> {
+        const F: &str = "fmi3SetString";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::String, F)?;
+        let f = self.api.set_string.ok_or_else(|| self.missing(F))?;
+        let owned: Vec<CString> = values
+            .iter()
+            .map(|v| CString::new(v.as_str()))
+            .collect::<Result<_, _>>()
+            .map_err(|_| self.other(format!("{F}: a value contains a NUL byte")))?;
+        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                ptrs.as_ptr(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)
+    }
+
+    fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> Result<(), FmuError> {
+        const F: &str = "fmi3GetString";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::String, F)?;
+        let f = self.api.get_string.ok_or_else(|| self.missing(F))?;
+        let mut ptrs: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both buffers hold vrs.len() elements.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                ptrs.as_mut_ptr(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)?;
+        for (o, p) in values.iter_mut().zip(ptrs) {
+            o.clear();
+            if !p.is_null() {
+                // SAFETY: NUL-terminated, valid until the next call into the instance.
+                o.push_str(&unsafe { CStr::from_ptr(p) }.to_string_lossy());
+            }
+        }
+        Ok(())
+    }
+
+    fn set_binary(&mut self, vrs: &[u32], values: &[Vec<u8>]) -> Result<(), FmuError> {
+        const F: &str = "fmi3SetBinary";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::Binary, F)?;
+        let f = self.api.set_binary.ok_or_else(|| self.missing(F))?;
+        let sizes: Vec<usize> = values.iter().map(Vec::len).collect();
+        let ptrs: Vec<*const u8> = values.iter().map(|v| v.as_ptr()).collect();
+        // SAFETY: all three buffers hold vrs.len() elements; each value has its size.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                sizes.as_ptr(),
+                ptrs.as_ptr(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)
+    }
+
+    fn get_binary(&mut self, vrs: &[u32], values: &mut [Vec<u8>]) -> Result<(), FmuError> {
+        const F: &str = "fmi3GetBinary";
+        check_len(&self.name, F, vrs.len(), values.len())?;
+        self.alive(F)?;
+        self.check_kind(vrs, DeclaredType::Binary, F)?;
+        let f = self.api.get_binary.ok_or_else(|| self.missing(F))?;
+        let mut sizes = vec![0usize; vrs.len()];
+        let mut ptrs: Vec<*const u8> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: all three buffers hold vrs.len() elements.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                sizes.as_mut_ptr(),
+                ptrs.as_mut_ptr(),
+                vrs.len(),
+            )
+        };
+        self.check(F, s)?;
+        for ((o, p), n) in values.iter_mut().zip(ptrs).zip(sizes) {
+            o.clear();
+            if !p.is_null() && n > 0 {
+                // SAFETY: the FMU returned n valid bytes at p, valid until the next call.
+                o.extend_from_slice(unsafe { std::slice::from_raw_parts(p, n) });
+            }
+        }
+        Ok(())
+    }
+
+    fn enter_initialization_mode(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), FmuError> {
+        const F: &str = "fmi3EnterInitializationMode";
+        self.alive(F)?;
+        let f = self
+            .api
+            .enter_initialization_mode
+            .ok_or_else(|| self.missing(F))?;
+        // SAFETY: FMI 3.0 signature, valid instance.
+        let s = unsafe {
+            f(
+                self.instance,
+                tolerance.is_some(),
+                tolerance.unwrap_or(0.0),
+                start_time,
+                stop_time.is_some(),
+                stop_time.unwrap_or(0.0),
+            )
+        };
+        self.check(F, s)?;
+        self.phase = Phase::Initialization;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        // eventModeUsed = false: the FMU goes straight to Step Mode.
+        self.call_instance(
+            self.api.exit_initialization_mode,
+            "fmi3ExitInitializationMode",
+        )?;
+        self.phase = Phase::Stepping;
+        Ok(())
+    }
+
+    fn do_step(&mut self, current_time: f64, step_size: f64) -> Result<StepOutcome, FmuError> {
+        const F: &str = "fmi3DoStep";
+        self.alive(F)?;
+        let f = self.api.do_step.ok_or_else(|| self.missing(F))?;
+        let mut event_handling_needed = false;
+        let mut terminate_simulation = false;
+        let mut early_return = false;
+        let mut last_successful_time = current_time;
+        // SAFETY: FMI 3.0 signature; all out pointers are valid.
+        let s = unsafe {
+            f(
+                self.instance,
+                current_time,
+                step_size,
+                false,
+                &mut event_handling_needed,
+                &mut terminate_simulation,
+                &mut early_return,
+                &mut last_successful_time,
+            )
+        };
+        if s == DISCARD {
+            return Ok(if terminate_simulation {
+                StepOutcome::Terminate
+            } else {
+                StepOutcome::Discarded
+            });
+        }
+        self.check(F, s)?;
+        Ok(if terminate_simulation {
+            StepOutcome::Terminate
+        } else {
+            StepOutcome::Completed
+        })
+    }
+
+    fn terminate(&mut self) -> Result<(), FmuError> {
+        self.call_instance(self.api.terminate, "fmi3Terminate")?;
+        self.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Result<(), FmuError> {
+        self.call_instance(self.api.reset, "fmi3Reset")?;
+        self.phase = Phase::Instantiated;
+        Ok(())
+    }
+
+    fn can_save_state(&self) -> bool {
+        self.fmu
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_get_and_set_fmu_state)
+            && self.api.get_fmu_state.is_some()
+            && self.api.set_fmu_state.is_some()
+            && self.api.free_fmu_state.is_some()
+    }
+
+    fn save_state(&mut self) -> Result<SavedState, FmuError> {
+        const F: &str = "fmi3GetFMUState";
+        self.alive(F)?;
+        let f = self.api.get_fmu_state.ok_or_else(|| self.missing(F))?;
+        self.require_state_support(F)?;
+        let mut state: FmuState = std::ptr::null_mut();
+        // SAFETY: FMI 3.0 signature; a null state asks the FMU for a new one.
+        let s = unsafe { f(self.instance, &mut state) };
+        self.check(F, s)?;
+        Ok(self.add_state(state))
+    }
+
+    fn restore_state(&mut self, state: SavedState) -> Result<(), FmuError> {
+        const F: &str = "fmi3SetFMUState";
+        self.alive(F)?;
+        let f = self.api.set_fmu_state.ok_or_else(|| self.missing(F))?;
+        let i = self.known_state(state)?;
+        // SAFETY: the state was made by this instance and not freed.
+        let s = unsafe { f(self.instance, self.states[i]) };
+        self.check(F, s)
+    }
+
+    fn free_state(&mut self, state: SavedState) -> Result<(), FmuError> {
+        const F: &str = "fmi3FreeFMUState";
+        self.alive(F)?;
+        let f = self.api.free_fmu_state.ok_or_else(|| self.missing(F))?;
+        let i = self.known_state(state)?;
+        let mut p = self.states.swap_remove(i);
+        // SAFETY: the state was made by this instance and not freed.
+        let s = unsafe { f(self.instance, &mut p) };
+        self.check(F, s)
+    }
+
+    fn serialize_state(&mut self, state: SavedState) -> Result<Vec<u8>, FmuError> {
+        const SIZE: &str = "fmi3SerializedFMUStateSize";
+        const F: &str = "fmi3SerializeFMUState";
+        self.alive(F)?;
+        let size_fn = self
+            .api
+            .serialized_fmu_state_size
+            .ok_or_else(|| self.missing(SIZE))?;
+        let f = self
+            .api
+            .serialize_fmu_state
+            .ok_or_else(|| self.missing(F))?;
+        if !self
+            .fmu
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_serialize_fmu_state)
+        {
+            return Err(self.other(format!(
+                "{F}: the FMU does not declare canSerializeFMUState"
+            )));
+        }
+        let p = self.states[self.known_state(state)?];
+        let mut size = 0usize;
+        // SAFETY: FMI 3.0 signature, valid state and out pointer.
+        let s = unsafe { size_fn(self.instance, p, &mut size) };
+        self.check(SIZE, s)?;
+        let mut bytes = vec![0u8; size];
+        // SAFETY: the buffer holds `size` bytes, as the FMU asked.
+        let s = unsafe { f(self.instance, p, bytes.as_mut_ptr(), size) };
+        self.check(F, s)?;
+        Ok(bytes)
+    }
+
+    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<SavedState, FmuError> {
+        const F: &str = "fmi3DeserializeFMUState";
+        self.alive(F)?;
+        let f = self
+            .api
+            .deserialize_fmu_state
+            .ok_or_else(|| self.missing(F))?;
+        let mut state: FmuState = std::ptr::null_mut();
+        // SAFETY: the buffer holds bytes.len() bytes; null state → the FMU allocates.
+        let s = unsafe { f(self.instance, bytes.as_ptr(), bytes.len(), &mut state) };
+        self.check(F, s)?;
+        Ok(self.add_state(state))
+    }
+}
+
+impl Drop for Fmi3Instance {
+    fn drop(&mut self) {
+        if self.fatal {
+            tracing::error!(instance = %self.name, "FMU reported fmi3Fatal: instance leaked");
+            return;
+        }
+        if matches!(self.phase, Phase::Initialization | Phase::Stepping)
+            && let Err(e) = self.terminate()
+        {
+            tracing::warn!(instance = %self.name, "while dropping the instance: {e}");
+        }
+        if let Some(free) = self.api.free_fmu_state {
+            for mut p in std::mem::take(&mut self.states) {
+                // SAFETY: states made by this instance, not yet freed.
+                unsafe { free(self.instance, &mut p) };
+            }
+        }
+        // SAFETY: valid instance, freed exactly once.
+        unsafe { (self.api.free_instance)(self.instance) };
+        // SAFETY: allocated in `new`; the FMU instance that used it is gone.
+        drop(unsafe { Box::from_raw(self.env) });
+    }
+}

@@ -1,0 +1,370 @@
+//! The import layer: loads FMI 2.0 / 3.0 Co-Simulation FMUs and drives them through
+//! [`CoSimInstance`].
+//!
+//! [`Fmu::load`] unpacks a `.fmu` (a deflate zip) into a private temporary directory
+//! (removed when the [`Fmu`] is dropped) or uses an already-unpacked directory, parses
+//! `modelDescription.xml` ([`parse_model_description`]), loads the platform binary with
+//! `libloading` and resolves the C functions. Optional functions are looked up one by one
+//! and stored as `Option<fn>`; a missing optional function only fails the call that needs
+//! it ([`FmuError::MissingFunction`]).
+//!
+//! [`Fmu::instantiate`] returns a boxed [`CoSimInstance`]; each instance holds an
+//! `Arc<Fmu>`, so the library stays loaded (and the unpacked files stay on disk) until the
+//! last instance is gone.
+//!
+//! Value access and FMI 3.0 types: `get_real`/`set_real` accept Float64 and Float32
+//! variables, `get_integer`/`set_integer` Int8…UInt64 and Enumeration (FMI 3.0 enumerations
+//! go through `fmi3GetInt64`). A request may mix declared types: the instance groups the
+//! value references by declared type, makes one C call per type, and scatters the results
+//! back in request order. UInt64 values above `i64::MAX` travel as their two's-complement
+//! bit pattern in the `i64`. Integer values that do not fit the declared type are rejected
+//! with an error instead of being truncated.
+
+mod fmi2;
+mod fmi3;
+mod logging;
+mod xml;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::instance::{CoSimInstance, FmuError};
+use crate::model_description::{FmiVersion, ModelDescription};
+
+pub use fmi2::Fmi2Instance;
+pub use fmi3::Fmi3Instance;
+
+/// Why an FMU could not be loaded. Messages name the file and what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error("{path}: {message}: {source}")]
+    Io {
+        path: PathBuf,
+        message: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: not a readable FMU archive: {message}")]
+    Archive { path: PathBuf, message: String },
+    #[error("{file}:{line}: malformed XML: {message}")]
+    Xml {
+        file: String,
+        line: u32,
+        message: String,
+    },
+    #[error("{file}:{line}: {message}")]
+    Invalid {
+        file: String,
+        line: u32,
+        message: String,
+    },
+    #[error("{fmu}: the FMU has no Co-Simulation interface (no <CoSimulation> element)")]
+    NotCoSimulation { fmu: PathBuf },
+    #[error(
+        "{fmu}: no binary for this platform ({platform}): expected {expected}",
+        expected = expected.display()
+    )]
+    MissingBinary {
+        fmu: PathBuf,
+        platform: &'static str,
+        expected: PathBuf,
+    },
+    #[error("{library}: cannot load the FMU binary: {message}", library = library.display())]
+    Library { library: PathBuf, message: String },
+    #[error("{library}: the FMU binary does not export the required function {function}", library = library.display())]
+    MissingRequiredFunction {
+        library: PathBuf,
+        function: &'static str,
+    },
+}
+
+/// The FMI 2.0 / FMI 3.0 platform folder names under `binaries/` and the shared library
+/// suffix, for the platform this master was built for.
+pub mod platform {
+    #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+    pub const FMI2: &str = "linux64";
+    #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+    pub const FMI3: &str = "x86_64-linux";
+
+    #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+    pub const FMI2: &str = "aarch64-linux";
+    #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+    pub const FMI3: &str = "aarch64-linux";
+
+    #[cfg(all(target_os = "windows", target_arch = "x86_64"))]
+    pub const FMI2: &str = "win64";
+    #[cfg(all(target_os = "windows", target_arch = "x86_64"))]
+    pub const FMI3: &str = "x86_64-windows";
+
+    #[cfg(all(target_os = "macos", target_arch = "x86_64"))]
+    pub const FMI2: &str = "darwin64";
+    #[cfg(all(target_os = "macos", target_arch = "x86_64"))]
+    pub const FMI3: &str = "x86_64-darwin";
+
+    // FMI 2.0 defines no Apple-silicon folder; tools use "darwin64" for universal binaries.
+    #[cfg(all(target_os = "macos", target_arch = "aarch64"))]
+    pub const FMI2: &str = "darwin64";
+    #[cfg(all(target_os = "macos", target_arch = "aarch64"))]
+    pub const FMI3: &str = "aarch64-darwin";
+
+    #[cfg(target_os = "windows")]
+    pub const LIBRARY_SUFFIX: &str = ".dll";
+    #[cfg(target_os = "macos")]
+    pub const LIBRARY_SUFFIX: &str = ".dylib";
+    #[cfg(not(any(target_os = "windows", target_os = "macos")))]
+    pub const LIBRARY_SUFFIX: &str = ".so";
+
+    /// The platform folder for an FMI version.
+    pub fn folder(version: crate::model_description::FmiVersion) -> &'static str {
+        match version {
+            crate::model_description::FmiVersion::Fmi2 => FMI2,
+            crate::model_description::FmiVersion::Fmi3 => FMI3,
+        }
+    }
+}
+
+/// The resolved C API of one FMU binary.
+enum Api {
+    Fmi2(fmi2::Api),
+    Fmi3(fmi3::Api),
+}
+
+/// A loaded FMU: unpacked archive, parsed model description, loaded library.
+///
+/// Field order matters for drop: the library is unloaded before the temporary directory
+/// holding it is removed (Windows cannot delete a loaded DLL).
+pub struct Fmu {
+    api: Api,
+    _library: libloading::Library,
+    model_description: ModelDescription,
+    root: PathBuf,
+    source: PathBuf,
+    /// Live instances, for `canBeInstantiatedOnlyOncePerProcess`.
+    live_instances: AtomicUsize,
+    _unpacked: Option<tempfile::TempDir>,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu")
+            .field("source", &self.source)
+            .field("root", &self.root)
+            .field("model_name", &self.model_description.model_name)
+            .field("fmi_version", &self.model_description.fmi_version)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Fmu {
+    /// Load a `.fmu` archive or an already-unpacked FMU directory.
+    pub fn load(path: &Path) -> Result<Fmu, ImportError> {
+        let meta = std::fs::metadata(path).map_err(|source| ImportError::Io {
+            path: path.to_path_buf(),
+            message: "cannot open the FMU",
+            source,
+        })?;
+        let (unpacked, root) = if meta.is_dir() {
+            (None, path.to_path_buf())
+        } else {
+            let dir = unpack(path)?;
+            let root = dir.path().to_path_buf();
+            (Some(dir), root)
+        };
+
+        let md_path = root.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&md_path).map_err(|source| ImportError::Io {
+            path: path.join("modelDescription.xml"),
+            message: "cannot read modelDescription.xml",
+            source,
+        })?;
+        let md_name = format!("{}/modelDescription.xml", path.display());
+        let model_description = xml::parse(&xml, &md_name)?;
+        let Some(cs) = &model_description.co_simulation else {
+            return Err(ImportError::NotCoSimulation {
+                fmu: path.to_path_buf(),
+            });
+        };
+
+        let folder = platform::folder(model_description.fmi_version);
+        let relative = Path::new("binaries").join(folder).join(format!(
+            "{}{}",
+            cs.model_identifier,
+            platform::LIBRARY_SUFFIX
+        ));
+        let library_path = root.join(&relative);
+        if !library_path.is_file() {
+            return Err(ImportError::MissingBinary {
+                fmu: path.to_path_buf(),
+                platform: folder,
+                expected: relative,
+            });
+        }
+        // SAFETY: loading a shared library runs its initialisers. An FMU binary is trusted
+        // code by the nature of FMI (the master calls into it anyway).
+        let library = unsafe { libloading::Library::new(&library_path) }.map_err(|e| {
+            ImportError::Library {
+                library: library_path.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        let api = match model_description.fmi_version {
+            FmiVersion::Fmi2 => Api::Fmi2(fmi2::Api::load(&library, &library_path)?),
+            FmiVersion::Fmi3 => Api::Fmi3(fmi3::Api::load(&library, &library_path)?),
+        };
+        Ok(Fmu {
+            api,
+            _library: library,
+            model_description,
+            root,
+            source: path.to_path_buf(),
+            live_instances: AtomicUsize::new(0),
+            _unpacked: unpacked,
+        })
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.model_description
+    }
+
+    /// The directory the FMU was unpacked to (or the directory it was loaded from).
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// The path given to [`Fmu::load`].
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+
+    /// Instantiate one co-simulation instance. The instance keeps this `Fmu` alive.
+    ///
+    /// Refused while another instance exists if the FMU declares
+    /// `canBeInstantiatedOnlyOncePerProcess`.
+    pub fn instantiate(
+        self: &Arc<Self>,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Box<dyn CoSimInstance>, FmuError> {
+        let once = self
+            .model_description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|c| c.can_be_instantiated_only_once_per_process);
+        let before = self.live_instances.fetch_add(1, Ordering::SeqCst);
+        let claim = Claim(Arc::clone(self)); // released when dropped, on every path
+        if once && before > 0 {
+            return Err(FmuError::Other {
+                instance: instance_name.to_string(),
+                message: format!(
+                    "{} declares canBeInstantiatedOnlyOncePerProcess and already has an instance",
+                    self.source.display()
+                ),
+            });
+        }
+        Ok(match &self.api {
+            Api::Fmi2(api) => Box::new(Fmi2Instance::new(claim, *api, instance_name, logging_on)?),
+            Api::Fmi3(api) => Box::new(Fmi3Instance::new(claim, *api, instance_name, logging_on)?),
+        })
+    }
+
+    /// Number of live instances of this FMU.
+    pub fn instance_count(&self) -> usize {
+        self.live_instances.load(Ordering::SeqCst)
+    }
+}
+
+/// An instance's share of its [`Fmu`]: keeps the library loaded and counts as one live
+/// instance until dropped (after `fmiXFreeInstance`, since it is an instance's last field).
+pub(crate) struct Claim(Arc<Fmu>);
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        self.0.live_instances.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+impl std::ops::Deref for Claim {
+    type Target = Fmu;
+    fn deref(&self) -> &Fmu {
+        &self.0
+    }
+}
+
+impl Fmu {
+    fn resources_dir(&self) -> PathBuf {
+        self.root.join("resources")
+    }
+}
+
+/// Parse a `modelDescription.xml` text (lenient; see the module docs of the parser).
+pub fn parse_model_description(xml: &str) -> Result<ModelDescription, ImportError> {
+    xml::parse(xml, "modelDescription.xml")
+}
+
+fn unpack(path: &Path) -> Result<tempfile::TempDir, ImportError> {
+    let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
+        path: path.to_path_buf(),
+        message: "cannot open the FMU",
+        source,
+    })?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|e| ImportError::Archive {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let dir = tempfile::Builder::new()
+        .prefix("exocosim-fmu-")
+        .tempdir()
+        .map_err(|source| ImportError::Io {
+            path: path.to_path_buf(),
+            message: "cannot create a temporary directory to unpack into",
+            source,
+        })?;
+    // `extract` rejects entries whose names escape the target directory.
+    archive
+        .extract(dir.path())
+        .map_err(|e| ImportError::Archive {
+            path: path.to_path_buf(),
+            message: format!("cannot unpack: {e}"),
+        })?;
+    Ok(dir)
+}
+
+/// Check a value buffer against its value-reference list (release builds too).
+fn check_len(
+    instance: &str,
+    function: &'static str,
+    vrs: usize,
+    values: usize,
+) -> Result<(), FmuError> {
+    if vrs == values {
+        Ok(())
+    } else {
+        Err(FmuError::Other {
+            instance: instance.to_string(),
+            message: format!("{function}: {vrs} value references but a buffer of {values} values"),
+        })
+    }
+}
+
+/// `file://` URI of a directory with a trailing slash (FMI 2.0 `fmuResourceLocation`).
+fn file_uri(dir: &Path) -> String {
+    let abs = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let mut s = String::from("file://");
+    let text = abs.to_string_lossy().replace('\\', "/");
+    if !text.starts_with('/') {
+        s.push('/'); // Windows drive letter: file:///C:/…
+    }
+    for b in text.bytes() {
+        match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' | b':' => {
+                s.push(b as char)
+            }
+            _ => s.push_str(&format!("%{b:02X}")),
+        }
+    }
+    if !s.ends_with('/') {
+        s.push('/');
+    }
+    s
+}

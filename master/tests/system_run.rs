@@ -1,0 +1,529 @@
+//! Scenarios, input signals, result files (CSV/MCAP round trips, truncated MCAP) and the
+//! command line.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command as Process;
+use std::time::Duration;
+
+use clap::Parser;
+use exocosim::cli::{self, Cli};
+use exocosim::execution::{Execution, ExecutionConfig};
+use exocosim::observer::{CsvObserver, Layout, McapObserver, MemoryObserver, Observer};
+use exocosim::scenario::{InputTable, Interpolation, Scenario};
+use exocosim::system::mock::{MockLoader, real_parameters, ssd_document, write_temp_ssd};
+use exocosim::system::{self, System};
+
+fn counter_system() -> (tempfile::TempDir, System) {
+    let (dir, path) = write_temp_ssd(&ssd_document(
+        r#"<ssd:Elements><ssd:Component name="c" source="counter.fmu"/></ssd:Elements>"#,
+    ));
+    let sys = system::load(&path, &mut MockLoader::standard()).unwrap();
+    (dir, sys)
+}
+
+fn cfg(h: f64, stop: f64) -> ExecutionConfig {
+    ExecutionConfig {
+        step_size: Some(h),
+        stop_time: Some(stop),
+        ..ExecutionConfig::default()
+    }
+}
+
+const SCENARIO_YAML: &str = "
+events:
+  - time: 0.3
+    variable: c.u
+    action: override
+    value: 5
+  - time: 0.5
+    variable: c.u
+    action: bias
+    value: 1
+  - time: 0.5
+    variable: c.time
+    action: override
+    value: -1
+  - time: 0.7
+    variable: c.u
+    action: reset
+";
+
+#[test]
+fn scenario_override_bias_and_reset_take_effect_at_the_right_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.yaml");
+    std::fs::write(&path, SCENARIO_YAML).unwrap();
+    let scenario = Scenario::load(&path).unwrap();
+    let (_d, sys) = counter_system();
+    let mut exec = Execution::new(sys, cfg(0.1, 1.0), Some(&scenario), Vec::new()).unwrap();
+    let mut mem = MemoryObserver::default();
+    exec.run(&mut [&mut mem as &mut dyn Observer]).unwrap();
+    // Row r holds the input seen by the step that started at t = (r − 1)·0.1.
+    let seen = mem.column("c.u_seen").unwrap();
+    let expected = [0.0, 0.0, 0.0, 0.0, 5.0, 5.0, 6.0, 6.0, 0.0, 0.0, 0.0];
+    assert_eq!(seen, expected);
+    // The output override hides the FMU's own value from the step starting at 0.5 on.
+    let time = mem.column("c.time").unwrap();
+    assert!((time[5] - 0.5).abs() < 1e-12);
+    assert!(time[6..].iter().all(|&t| t == -1.0), "{time:?}");
+}
+
+#[test]
+fn scenario_formats_yaml_json_toml_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let y = dir.path().join("s.yml");
+    std::fs::write(&y, SCENARIO_YAML).unwrap();
+    let j = dir.path().join("s.json");
+    std::fs::write(
+        &j,
+        r#"{"events": [
+            {"time": 0.5, "variable": "c.u", "action": "bias", "value": 1},
+            {"time": 0.3, "variable": "c.u", "action": "override", "value": 5},
+            {"time": 0.5, "variable": "c.time", "action": "override", "value": -1},
+            {"time": 0.7, "variable": "c.u", "action": "reset"}]}"#,
+    )
+    .unwrap();
+    let t = dir.path().join("s.toml");
+    std::fs::write(
+        &t,
+        r#"
+[[events]]
+time = 0.3
+variable = "c.u"
+action = "override"
+value = 5.0
+[[events]]
+time = 0.5
+variable = "c.u"
+action = "bias"
+value = 1.0
+[[events]]
+time = 0.5
+variable = "c.time"
+action = "override"
+value = -1.0
+[[events]]
+time = 0.7
+variable = "c.u"
+action = "reset"
+"#,
+    )
+    .unwrap();
+    let sy = Scenario::load(&y).unwrap();
+    assert_eq!(sy, Scenario::load(&t).unwrap());
+    // JSON lists the events in another order; sorting by time is stable.
+    let sj = Scenario::load(&j).unwrap();
+    assert_eq!(sj.events.len(), 4);
+    assert_eq!(sj.events[0].time, 0.3);
+    let bad = dir.path().join("bad.yaml");
+    std::fs::write(
+        &bad,
+        "events:\n  - time: 1\n    variable: c.u\n    action: override\n",
+    )
+    .unwrap();
+    let err = Scenario::load(&bad).unwrap_err().to_string();
+    assert!(
+        err.contains("bad.yaml") && err.contains("needs a value"),
+        "{err}"
+    );
+}
+
+#[test]
+fn scenario_naming_an_unknown_variable_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.yaml");
+    std::fs::write(
+        &path,
+        "events:\n  - {time: 1, variable: c.nosuch, action: set, value: 1}\n",
+    )
+    .unwrap();
+    let scenario = Scenario::load(&path).unwrap();
+    let (_d, sys) = counter_system();
+    let err = Execution::new(sys, cfg(0.1, 1.0), Some(&scenario), Vec::new())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("component 'c' has no variable 'nosuch'"),
+        "{err}"
+    );
+}
+
+#[test]
+fn csv_input_signals_with_linear_and_hold_interpolation() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("in.csv");
+    std::fs::write(&path, "time,c.u\n0,0\n0.25,2.5\n1,10\n").unwrap();
+    for (interp, expected) in [
+        (Interpolation::Linear, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]),
+        (Interpolation::Hold, [0.0, 0.0, 0.0, 2.5, 2.5, 2.5]),
+    ] {
+        let (_d, sys) = counter_system();
+        let table = InputTable::load(&path).unwrap();
+        let mut c = cfg(0.1, 0.6);
+        c.interpolation = interp;
+        let mut exec = Execution::new(sys, c, None, vec![table]).unwrap();
+        let mut mem = MemoryObserver::default();
+        exec.run(&mut [&mut mem as &mut dyn Observer]).unwrap();
+        let seen = mem.column("c.u_seen").unwrap();
+        for (r, e) in expected.iter().enumerate() {
+            assert!(
+                (seen[r + 1] - e).abs() < 1e-12,
+                "{interp:?} row {}: {} vs {e}",
+                r + 1,
+                seen[r + 1]
+            );
+        }
+    }
+}
+
+#[test]
+fn input_signal_on_a_connected_input_has_two_sources() {
+    let (dir, path) = write_temp_ssd(&ssd_document(
+        r#"<ssd:Elements><ssd:Component name="a" source="first_order.fmu"/><ssd:Component name="c" source="counter.fmu"/></ssd:Elements>
+<ssd:Connections><ssd:Connection startElement="a" startConnector="y" endElement="c" endConnector="u"/></ssd:Connections>"#,
+    ));
+    let sys = system::load(&path, &mut MockLoader::standard()).unwrap();
+    let csv = dir.path().join("in.csv");
+    std::fs::write(&csv, "time,c.u\n0,1\n").unwrap();
+    let err = Execution::new(
+        sys,
+        cfg(0.1, 1.0),
+        None,
+        vec![InputTable::load(&csv).unwrap()],
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(err.contains("'c.u' has two sources"), "{err}");
+    std::fs::write(&csv, "t,c.u\n0,1\n").unwrap();
+    assert!(
+        InputTable::load(&csv)
+            .unwrap_err()
+            .to_string()
+            .contains("first column must be named 'time'")
+    );
+    std::fs::write(&csv, "time,c.u\n0,1\n0,2\n").unwrap();
+    assert!(
+        InputTable::load(&csv)
+            .unwrap_err()
+            .to_string()
+            .contains("line 3: time 0 does not increase")
+    );
+}
+
+fn two_first_order() -> (tempfile::TempDir, System) {
+    let body = format!(
+        r#"<ssd:Elements>
+  <ssd:Component name="a" source="first_order.fmu">{}</ssd:Component>
+  <ssd:Component name="b" source="first_order.fmu">{}</ssd:Component>
+  <ssd:Component name="n" source="counter.fmu"/>
+</ssd:Elements>
+<ssd:Connections>
+  <ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"/>
+  <ssd:Connection startElement="b" startConnector="y" endElement="a" endConnector="u"/>
+</ssd:Connections>"#,
+        real_parameters(&[("k", 0.5), ("tau", 0.3), ("x0", 1.0)]),
+        real_parameters(&[("k", -1.0), ("tau", 0.7)]),
+    );
+    let (dir, path) = write_temp_ssd(&ssd_document(&body));
+    let sys = system::load(&path, &mut MockLoader::standard()).unwrap();
+    (dir, sys)
+}
+
+#[derive(serde::Deserialize)]
+struct Row {
+    time: f64,
+    #[serde(flatten)]
+    values: HashMap<String, f64>,
+}
+
+#[test]
+fn csv_and_mcap_results_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("out.csv");
+    let mcap_path = dir.path().join("out.mcap");
+    let (_d, sys) = two_first_order();
+    let mut c = cfg(0.01, 1.0);
+    c.output_interval = Some(0.05);
+    let mut exec = Execution::new(sys, c, None, Vec::new()).unwrap();
+    let mut mem = MemoryObserver::default();
+    let mut csv_obs = CsvObserver::new(&csv_path);
+    let mut mcap_obs = McapObserver::new(&mcap_path);
+    let summary = exec
+        .run(&mut [&mut mem as &mut dyn Observer, &mut csv_obs, &mut mcap_obs])
+        .unwrap();
+    assert_eq!(summary.output_rows, 21);
+
+    // CSV: `time` first, then component.variable columns; values round-trip exactly.
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "time,a.y,b.y,n.time,n.last_h,n.u_seen,n.count"
+    );
+    let mut reader = csv::Reader::from_path(&csv_path).unwrap();
+    let rows: Vec<Row> = reader.deserialize().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 21);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row.time, mem.times[i]);
+        for (j, col) in mem.columns.iter().enumerate() {
+            assert_eq!(row.values[col], mem.rows[i][j], "{col} row {i}");
+        }
+    }
+
+    // MCAP: one channel per component, jsonschema + json, log time = sim time in ns.
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("summary section");
+    assert_eq!(summary.channels.len(), 3);
+    let mut per_topic: HashMap<String, Vec<(u64, String)>> = HashMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.channel.message_encoding, "json");
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        assert_eq!(schema["properties"]["time"]["type"], "number");
+        per_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push((m.log_time, String::from_utf8(m.data.to_vec()).unwrap()));
+    }
+    let mut topics: Vec<&String> = per_topic.keys().collect();
+    topics.sort();
+    assert_eq!(topics, ["a", "b", "n"]);
+    let ya = mem.column("a.y").unwrap();
+    let count = mem.column("n.count").unwrap();
+    for (i, (log_time, msg)) in per_topic["a"].iter().enumerate() {
+        assert_eq!(*log_time, (mem.times[i] * 1e9).round() as u64);
+        // serde_json's default float parser may be 1 ulp off; std's is exact.
+        assert_eq!(exact(msg, "time"), mem.times[i]);
+        assert_eq!(exact(msg, "y"), ya[i]);
+    }
+    let last: serde_json::Value = serde_json::from_str(&per_topic["n"][20].1).unwrap();
+    assert_eq!(last["count"].as_i64().unwrap(), count[20] as i64);
+    assert_eq!(last["count"].as_i64().unwrap(), 100);
+}
+
+/// The number written for `key` in a flat JSON object, parsed exactly (serde_json's
+/// default float parser may be 1 ulp off; std's is correctly rounded).
+fn exact(json: &str, key: &str) -> f64 {
+    let _: serde_json::Value = serde_json::from_str(json).expect("valid JSON");
+    let start = json.find(&format!("\"{key}\":")).expect("key present") + key.len() + 3;
+    let end = json[start..].find([',', '}']).unwrap() + start;
+    json[start..end].parse().unwrap()
+}
+
+fn layout_one() -> Layout {
+    Layout {
+        components: vec!["m".into()],
+        variables: vec![exocosim::observer::LoggedVariable {
+            component: 0,
+            name: "x".into(),
+            kind: exocosim::model_description::ValueKind::Real,
+            slot: 0,
+        }],
+    }
+}
+
+#[test]
+fn unfinished_mcap_is_readable_up_to_the_last_flush() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("killed.mcap");
+    let mut obs = McapObserver::new(&path).with_flush_interval(Duration::ZERO);
+    obs.start(&layout_one()).unwrap();
+    for i in 0..49 {
+        obs.record(i as f64 * 0.1, &[i as f64]).unwrap();
+    }
+    let len49 = std::fs::metadata(&path).unwrap().len() as usize;
+    obs.record(4.9, &[49.0]).unwrap();
+    // No finish(): as if the process were killed. Every record flushed a complete chunk.
+    let bytes = std::fs::read(&path).unwrap();
+    let read = |buf: &[u8]| -> Vec<f64> {
+        let opts = mcap::read::Options::IgnoreEndMagic.into();
+        let mut out = Vec::new();
+        for m in mcap::MessageStream::new_with_options(buf, opts).unwrap() {
+            match m {
+                Ok(m) => {
+                    let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                    out.push(v["x"].as_f64().unwrap());
+                }
+                Err(_) => break,
+            }
+        }
+        out
+    };
+    let all = read(&bytes);
+    assert_eq!(all.len(), 50);
+    assert_eq!(all[49], 49.0);
+    // Cut into the middle of the last chunk: everything before it survives.
+    assert!(bytes.len() > len49);
+    for cut_at in [len49 + 1, (len49 + bytes.len()) / 2, bytes.len() - 1] {
+        let cut = read(&bytes[..cut_at]);
+        assert!(cut.len() >= 49, "cut at {cut_at}: {} messages", cut.len());
+    }
+    drop(obs); // the writer's drop finishes the file; it must still be valid afterwards
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(mcap::Summary::read(&bytes).is_ok());
+}
+
+#[test]
+fn unfinished_csv_has_complete_rows_up_to_the_last_flush() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("killed.csv");
+    let mut obs = CsvObserver::new(&path).with_flush_interval(Duration::ZERO);
+    obs.start(&layout_one()).unwrap();
+    for i in 0..10 {
+        obs.record(i as f64, &[i as f64 * 0.5]).unwrap();
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 11);
+    assert_eq!(lines[0], "time,m.x");
+    assert_eq!(lines[10], "9.0,4.5");
+    std::mem::forget(obs); // never finished
+}
+
+#[test]
+fn csv_quotes_column_names_only_when_needed() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("q.csv");
+    let mut obs = CsvObserver::new(&path);
+    let mut layout = layout_one();
+    layout.variables[0].name = "der(x, y)".into();
+    obs.start(&layout).unwrap();
+    obs.record(0.0, &[1e-300]).unwrap();
+    obs.finish().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text, "time,\"m.der(x, y)\"\n0.0,1e-300\n");
+}
+
+fn cli_run(args: &[&str]) -> anyhow::Result<()> {
+    let cli = Cli::try_parse_from(args).map_err(|e| anyhow::anyhow!("{e}"))?;
+    cli::execute(cli.command, &mut MockLoader::standard())
+}
+
+#[test]
+fn cli_run_with_start_values_scenario_outputs_and_real_time() {
+    let (dir, path) = two_first_order();
+    drop(path);
+    let ssd = dir.path().join("system.ssd");
+    let scen = dir.path().join("s.json");
+    std::fs::write(
+        &scen,
+        r#"{"events": [{"time": 0.02, "variable": "n.u", "action": "override", "value": 7}]}"#,
+    )
+    .unwrap();
+    let csv = dir.path().join("r.csv");
+    let mcap_file = dir.path().join("r.mcap");
+    let start = std::time::Instant::now();
+    cli_run(&[
+        "exocosim",
+        "run",
+        ssd.to_str().unwrap(),
+        "--stop-time",
+        "0.1",
+        "--step-size",
+        "0.01",
+        "--start-value",
+        "a.x0=2",
+        "--algorithm",
+        "jacobi",
+        "--output",
+        csv.to_str().unwrap(),
+        "--output",
+        mcap_file.to_str().unwrap(),
+        "--scenario",
+        scen.to_str().unwrap(),
+        "--real-time",
+        "--quiet",
+        "--log-inputs",
+    ])
+    .unwrap();
+    assert!(
+        start.elapsed() >= Duration::from_millis(95),
+        "paced at real time"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 12);
+    assert!(
+        lines[1].starts_with("0.0,2.0,"),
+        "x0 from --start-value: {}",
+        lines[1]
+    );
+    assert!(lines[0].contains("n.u"), "{}", lines[0]);
+    assert!(
+        lines[4].ends_with(",7.0") || lines[4].contains(",7.0,"),
+        "{}",
+        lines[4]
+    );
+    assert!(Path::new(&mcap_file).exists());
+
+    let err = cli_run(&[
+        "exocosim",
+        "run",
+        ssd.to_str().unwrap(),
+        "--start-value",
+        "a.y=1",
+    ])
+    .unwrap_err();
+    assert!(err.to_string().contains("only parameters, inputs"), "{err}");
+    let err = cli_run(&[
+        "exocosim",
+        "run",
+        ssd.to_str().unwrap(),
+        "--output",
+        "x.txt",
+    ])
+    .unwrap_err();
+    assert!(err.to_string().contains("unknown result format"), "{err}");
+}
+
+#[test]
+fn real_time_pacing_reports_lateness() {
+    let (_d, sys) = counter_system();
+    let mut c = cfg(0.005, 0.1);
+    c.real_time = Some(2.0); // twice as fast as real time: 50 ms
+    let mut exec = Execution::new(sys, c, None, Vec::new()).unwrap();
+    let summary = exec.run(&mut []).unwrap();
+    let rt = summary.realtime.clone().unwrap();
+    assert_eq!(rt.steps, 20);
+    assert!(
+        summary.wall_time >= Duration::from_millis(49),
+        "{:?}",
+        summary.wall_time
+    );
+    assert!(rt.p50 <= rt.p99 && rt.p99 <= rt.max);
+    let text = summary.to_string();
+    assert!(text.contains("lateness p50"), "{text}");
+    assert!(text.contains("real-time factor"), "{text}");
+}
+
+#[test]
+fn binary_exits_non_zero_with_one_line_reason() {
+    let exe = env!("CARGO_BIN_EXE_exocosim");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let out = Process::new(exe)
+        .arg("check")
+        .arg(data.join("missing_fmu.ssd"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let last = stderr.lines().last().unwrap();
+    assert!(last.starts_with("exocosim: error: "), "{stderr}");
+    assert!(last.contains("FMU file not found"), "{stderr}");
+
+    let out = Process::new(exe)
+        .arg("run")
+        .arg(data.join("nonexistent.ssd"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("nonexistent.ssd"), "{stderr}");
+}

@@ -1,0 +1,141 @@
+"""The exocosim CLI against independent readers: fmpy (same trajectory for a single FMU),
+the `mcap` Python library (MCAP results, also of a run killed midway) and Python's csv.
+"""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+
+from conftest import EXOCOSIM_BIN, ROOT, TARGET_DIR, fmu_path
+
+SEA_WALL = ROOT / "systems" / "sea_wall.ssd"
+STEP = ROOT / "systems" / "current_step.yaml"
+
+
+def exocosim(*args, check=True):
+    if not EXOCOSIM_BIN.exists():
+        pytest.fail(f"{EXOCOSIM_BIN} is missing: run `cargo build --release -p exocosim`")
+    r = subprocess.run([str(EXOCOSIM_BIN), *map(str, args)], capture_output=True, text=True)
+    if check and r.returncode != 0:
+        pytest.fail(f"exocosim {' '.join(map(str, args))} failed:\n{r.stderr}")
+    return r
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def test_check_accepts_the_example_system():
+    r = exocosim("check", SEA_WALL)
+    assert "ok" in r.stdout + r.stderr
+
+
+def test_bad_system_fails_with_one_line(tmp_path):
+    text = SEA_WALL.read_text().replace('endConnector="motor_angle"', 'endConnector="no_such_input"')
+    # Sources are relative to the file: point them at the real FMUs and parameter file.
+    text = text.replace("../target/", str(TARGET_DIR) + "/")
+    text = text.replace('source="spring_spt1p.ssv"', f'source="{ROOT / "systems" / "spring_spt1p.ssv"}"')
+    bad = tmp_path / "bad.ssd"
+    bad.write_text(text)
+    r = exocosim("check", bad, check=False)
+    assert r.returncode != 0
+    # `check` lists every problem, then ends with the one-line reason.
+    last = [l for l in r.stderr.splitlines() if l.strip()][-1]
+    assert last.startswith("exocosim: error: "), r.stderr
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "no_such_input" in l)
+    assert f"bad.ssd:{line}" in last and "unknown connector 'no_such_input'" in last, last
+
+
+@pytest.mark.parametrize("version", ["fmi2", "fmi3"])
+def test_single_fmu_run_matches_fmpy(tmp_path, version):
+    """Motor alone, driven from a CSV input, in exocosim and in fmpy: same trajectory."""
+    ref = TARGET_DIR / "reference"
+    with open(ref / "Motor.inputs.csv") as f:
+        lines = f.read().splitlines()
+    header = lines[0].split(",")
+    (tmp_path / "in.csv").write_text(
+        ",".join(["time"] + [f"Motor.{n}" for n in header[1:]]) + "\n" + "\n".join(lines[1:]) + "\n"
+    )
+    data = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    signals = np.zeros(len(data), dtype=[(n, float) for n in header])
+    for i, n in enumerate(header):
+        signals[n] = data[:, i]
+    h = data[1, 0] - data[0, 0]
+    stop = data[-1, 0]
+    fmu = fmu_path(version, "Motor")
+    out = tmp_path / "exo.csv"
+    exocosim("run", fmu, "--step-size", h, "--stop-time", stop, "--input", tmp_path / "in.csv", "-o", out)
+    names, rows = read_rows(out)
+    exo = np.array([[float(x) for x in r] for r in rows])
+    outputs = ["angle", "speed", "torque", "current", "terminal_voltage"]
+    fm = simulate_fmu(str(fmu), fmi_type="CoSimulation", step_size=h, stop_time=stop,
+                      input=signals, output=outputs)
+    assert len(fm) == len(exo)
+    assert np.allclose(exo[:, 0], fm["time"], atol=1e-12)
+    for n in outputs:
+        col = exo[:, names.index(f"Motor.{n}")]
+        err = np.max(np.abs(col - fm[n]) / np.maximum(1.0, np.abs(fm[n])))
+        assert err <= 1e-12, f"{n}: {err:.2e}"
+
+
+def test_mcap_is_readable_by_the_mcap_library_and_agrees_with_csv(tmp_path):
+    csv_out, mcap_out = tmp_path / "run.csv", tmp_path / "run.mcap"
+    exocosim("run", SEA_WALL, "--step-size", "1e-3", "--stop-time", "1", "--scenario", STEP,
+             "--output-interval", "0.01", "-o", csv_out, "-o", mcap_out)
+    names, rows = read_rows(csv_out)
+    assert names[0] == "time" and len(rows) == 101
+    with open(mcap_out, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        topics = {c.topic for c in summary.channels.values()}
+        assert {"motor", "gear", "spring"} <= {t.strip("/") for t in topics}, topics
+        for schema in summary.schemas.values():
+            assert schema.encoding == "jsonschema"
+            json.loads(schema.data)
+        by_topic = {}
+        for schema, channel, message in reader.iter_messages():
+            assert channel.message_encoding == "json"
+            by_topic.setdefault(channel.topic.strip("/"), []).append(
+                (message.log_time, json.loads(message.data)))
+    spring = by_topic["spring"]
+    assert len(spring) == len(rows)
+    col = names.index("spring.torque")
+    for (log_time, msg), row in zip(spring, rows):
+        assert log_time == round(float(row[0]) * 1e9)
+        assert msg["torque"] == pytest.approx(float(row[col]), rel=1e-12, abs=1e-15)
+    # The 1 A step produces the SEA's torque: K * (k_t * i * N) / K-ish, a few N.m.
+    peak = max(abs(float(r[col])) for r in rows)
+    assert 1.0 < peak < 20.0, peak
+
+
+def test_a_killed_run_leaves_readable_csv_and_mcap(tmp_path):
+    csv_out, mcap_out = tmp_path / "run.csv", tmp_path / "run.mcap"
+    proc = subprocess.Popen([str(EXOCOSIM_BIN), "run", str(SEA_WALL), "--step-size", "1e-3",
+                             "--stop-time", "60", "--real-time", "-o", str(csv_out), "-o", str(mcap_out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    names, rows = read_rows(csv_out)
+    assert len(rows) > 500, len(rows)
+    assert all(len(r) == len(names) for r in rows), "a partial row was left"
+    messages = 0
+    with open(mcap_out, "rb") as f:
+        try:
+            for record in StreamReader(f).records:
+                if type(record).__name__ == "Message":
+                    messages += 1
+        except Exception:
+            pass  # the file ends mid-record: everything before it was read
+    assert messages > 500, messages
