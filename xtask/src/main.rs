@@ -143,7 +143,8 @@ fn test(ws: &Workspace) -> Result<()> {
         ws,
         Command::new(cargo())
             .args(["test", "--workspace", "--release"])
-            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir()),
+            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir())
+            .env("EXOCOSIM_TARGET_DIR", &ws.target),
     )?;
     run_cmd(
         ws,
@@ -172,19 +173,20 @@ fn demo(ws: &Workspace) -> Result<()> {
     )?;
     let out = ws.target.join("demo");
     std::fs::create_dir_all(&out)?;
-    let system = ws.root.join("systems").join("ec45-spt1p-wall-chirp.ssd");
-    let csv = out.join("ec45-spt1p-wall-chirp.csv");
-    let mcap = out.join("ec45-spt1p-wall-chirp.mcap");
+    let systems = ws.root.join("systems");
+    let csv = out.join("sea_wall.csv");
+    let mcap = out.join("sea_wall.mcap");
     run_cmd(
         ws,
         Command::new(exocosim_bin(ws))
             .arg("run")
-            .arg(&system)
+            .arg(systems.join("sea_wall.ssd"))
+            .args(["--stop-time", "1", "--step-size", "1e-3", "--scenario"])
+            .arg(systems.join("current_step.yaml"))
             .arg("--output")
             .arg(&csv)
             .arg("--output")
-            .arg(&mcap)
-            .env("EXOCOSIM_FMU_DIR", ws.fmu_dir()),
+            .arg(&mcap),
     )?;
     eprintln!("xtask: results in {} and {}", display(&csv), display(&mcap));
     Ok(())
