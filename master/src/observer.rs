@@ -12,7 +12,6 @@
 //! the last complete chunk even though the summary section is missing.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -79,9 +78,10 @@ fn write_value(buf: &mut String, kind: ValueKind, v: f64) {
     match kind {
         ValueKind::Real => {
             if v.is_finite() {
-                // Debug prints the shortest round-trip form and uses exponents for very
-                // large or small magnitudes (Display would print hundreds of digits).
-                let _ = write!(buf, "{v:?}");
+                // Shortest round-trip form with exponents for very large or small
+                // magnitudes; ryu does it several times faster than `{:?}`, and result
+                // formatting is most of the master's per-row cost.
+                buf.push_str(ryu::Buffer::new().format_finite(v));
             } else if v.is_nan() {
                 buf.push_str("nan");
             } else if v > 0.0 {
@@ -90,9 +90,7 @@ fn write_value(buf: &mut String, kind: ValueKind, v: f64) {
                 buf.push_str("-inf");
             }
         }
-        _ => {
-            let _ = write!(buf, "{}", v as i64);
-        }
+        _ => buf.push_str(itoa::Buffer::new().format(v as i64)),
     }
 }
 
@@ -321,9 +319,7 @@ impl Observer for McapObserver {
                         self.buf.push_str(if v != 0.0 { "true" } else { "false" })
                     }
                     ValueKind::Real => write_json_number(&mut self.buf, v),
-                    _ => {
-                        let _ = write!(self.buf, "{}", v as i64);
-                    }
+                    _ => self.buf.push_str(itoa::Buffer::new().format(v as i64)),
                 }
             }
             self.buf.push('}');
@@ -364,7 +360,7 @@ impl Observer for McapObserver {
 /// JSON has no NaN or infinity; those become `null`.
 fn write_json_number(buf: &mut String, v: f64) {
     if v.is_finite() {
-        let _ = write!(buf, "{v:?}");
+        buf.push_str(ryu::Buffer::new().format_finite(v));
     } else {
         buf.push_str("null");
     }

@@ -139,3 +139,32 @@ def test_a_killed_run_leaves_readable_csv_and_mcap(tmp_path):
         except Exception:
             pass  # the file ends mid-record: everything before it was read
     assert messages > 500, messages
+
+
+def test_drivetrain_on_the_wall_behaves_like_the_bench(tmp_path):
+    """Motor -> HarmonicDrive -> Spring on the wall, 10 s at 1 ms: a 1 A current step winds
+    the spring up to the stall torque k_t * N * i (EC45: 0.0404 N.m/A * 100 * 1 A) within the
+    current loop's lag, without overshoot (the gear's losses damp the motion); when the
+    current goes away the spring unwinds back through the gear."""
+    scenario = tmp_path / "step.yaml"
+    scenario.write_text(
+        "events:\n"
+        "  - {time: 1.0, variable: motor.current_command, action: override, value: 1.0}\n"
+        "  - {time: 6.0, variable: motor.current_command, action: reset}\n"
+    )
+    out = tmp_path / "run.csv"
+    exocosim("run", SEA_WALL, "--step-size", "1e-3", "--stop-time", "10", "--scenario", scenario,
+             "--output-interval", "0.001", "-o", out, "-q")
+    names, rows = read_rows(out)
+    data = np.array([[float(x) for x in r] for r in rows])
+    assert len(data) == 10001 and np.all(np.isfinite(data))
+    t = data[:, 0]
+    torque = data[:, names.index("spring.torque")]
+    stall = 0.0404 * 100 * 1.0
+    assert np.max(np.abs(torque[t < 1.0])) < 1e-12, "nothing moves before the step"
+    held = torque[(t > 5.0) & (t < 6.0)]
+    assert np.all(np.abs(held - stall) < 0.02 * stall), (held.min(), held.max())
+    rise = t[np.argmax(torque > 0.9 * stall)] - 1.0
+    assert 0.005 < rise < 0.2, rise
+    assert np.max(torque) < 1.01 * stall
+    assert abs(torque[-1]) < 0.01 * stall, torque[-1]
