@@ -41,6 +41,14 @@ pub enum Command {
     Info(InfoArgs),
     /// Validate a system's wiring without running it.
     Check(CheckArgs),
+    /// ANFIS inverse kinematics: train per-joint networks, evaluate them on trajectories.
+    #[command(subcommand)]
+    Anfis(kinematics::cli::AnfisCommand),
+    /// Sample a chain's workspace: CSV, PLY, a three-view PNG, bounding box and sphere fit.
+    Workspace(kinematics::cli::WorkspaceArgs),
+    /// Analyse single-actuator bench runs: frequency response, stiffness regression, figures.
+    #[command(subcommand)]
+    Analyse(sea_analysis::cli::Command),
 }
 
 #[derive(Debug, Args)]
@@ -156,6 +164,13 @@ pub fn execute(command: Command, loader: &mut dyn ModelLoader) -> anyhow::Result
         Command::Info(a) => {
             let text = info(&a.system, loader)?;
             print!("{text}");
+            Ok(())
+        }
+        Command::Anfis(c) => kinematics::cli::run_anfis(&c),
+        Command::Analyse(c) => sea_analysis::cli::execute(&c),
+        Command::Workspace(a) => {
+            let report = kinematics::cli::run_workspace(&a)?;
+            println!("{}", serde_json::to_string_pretty(&report)?);
             Ok(())
         }
         Command::Check(a) => {

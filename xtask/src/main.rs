@@ -171,24 +171,42 @@ fn demo(ws: &Workspace) -> Result<()> {
         ws,
         Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),
     )?;
+    // The thesis's first experiment: EC45 + SPT1P on the wall, 120 s chirp at 1 ms.
     let out = ws.target.join("demo");
     std::fs::create_dir_all(&out)?;
-    let systems = ws.root.join("systems");
-    let csv = out.join("sea_wall.csv");
-    let mcap = out.join("sea_wall.mcap");
+    let system = ws
+        .root
+        .join("systems")
+        .join("sea-wall-chirp-ec45-spt1p.ssd");
+    let csv = out.join("wall-chirp-ec45-spt1p.csv");
+    let mcap = out.join("wall-chirp-ec45-spt1p.mcap");
+    let exocosim = exocosim_bin(ws);
     run_cmd(
         ws,
-        Command::new(exocosim_bin(ws))
+        Command::new(&exocosim)
             .arg("run")
-            .arg(systems.join("sea_wall.ssd"))
-            .args(["--stop-time", "1", "--step-size", "1e-3", "--scenario"])
-            .arg(systems.join("current_step.yaml"))
-            .arg("--output")
+            .arg(&system)
+            .args(["--step-size", "1e-3", "--output"])
             .arg(&csv)
             .arg("--output")
             .arg(&mcap),
     )?;
-    eprintln!("xtask: results in {} and {}", display(&csv), display(&mcap));
+    // Resonance of deflection/current and torque/current, and the figures.
+    run_cmd(
+        ws,
+        Command::new(&exocosim).args(["analyse", "frf"]).arg(&csv),
+    )?;
+    run_cmd(
+        ws,
+        Command::new(&exocosim)
+            .args(["analyse", "plot", "--bode", "--out-dir"])
+            .arg(&out)
+            .arg(&csv),
+    )?;
+    eprintln!(
+        "xtask: results in {} (CSV, MCAP for Foxglove, PNG figures)",
+        display(&out)
+    );
     Ok(())
 }
 

@@ -89,11 +89,17 @@ impl DrivetrainParams {
 
     /// Undamped natural frequency of the linearised chain \[Hz\], losses and gravity
     /// ignored: motor inertia reflected to the output (N²·J) against the spring, and for
-    /// a finite load the two-mass mode `ω² = K·(1/(N²J) + 1/J_load)`.
+    /// a finite load the two-mass mode `ω² = K·(1/(N²J) + 1/J_load)`. On a compliant wall
+    /// the spring and the fixture act in series, `K_eff = K·K_f/(K + K_f)`.
     pub fn natural_frequency(&self) -> f64 {
         let n = self.gear.ratio;
         let j_out = n * n * self.motor.total_inertia();
-        let k = self.spring.stiffness;
+        let mut k = self.spring.stiffness;
+        if self.load.mode == LoadMode::Wall && self.load.fixture_stiffness > 0.0 {
+            // Massless series compliance: the attached parts' inertia is ignored.
+            let kf = self.load.fixture_stiffness;
+            k = k * kf / (k + kf);
+        }
         let inv_j = match self.load.mode {
             LoadMode::Wall => 1.0 / j_out,
             _ => 1.0 / j_out + 1.0 / self.load.inertia(),
@@ -321,6 +327,15 @@ mod tests {
         // 1 rad at the motor = 0.01 rad at the output, K = 1073, η = 1 at standstill.
         assert!((d.outputs().exchanged_spring_torque - 10.73).abs() < 1e-9);
         assert!((d.shaft_torque() - 0.1073).abs() < 1e-9);
+    }
+
+    #[test]
+    fn compliant_wall_lowers_the_natural_frequency_as_series_springs() {
+        let rigid = DrivetrainParams::ec90_sta(LoadParams::wall());
+        let soft = DrivetrainParams::ec90_sta(LoadParams::compliant_wall(2500.0));
+        let k_eff = 1073.0 * 2500.0 / 3573.0;
+        let ratio = soft.natural_frequency() / rigid.natural_frequency();
+        assert!((ratio - (k_eff / 1073.0f64).sqrt()).abs() < 1e-12);
     }
 
     #[test]

@@ -174,8 +174,24 @@ impl HarmonicDriveParams {
     }
 }
 
-/// Piecewise-linear interpolation, held constant outside the table.
+#[cfg(test)]
+mod nan_tests {
+    use super::*;
+
+    #[test]
+    fn nan_torque_gives_nan_efficiency_not_a_panic() {
+        let p = HarmonicDriveParams::csd_17_2a_100();
+        assert!(p.efficiency(f64::NAN).is_nan());
+        assert!(p.efficiency(1.0).is_finite());
+    }
+}
+
+/// Piecewise-linear interpolation, held constant outside the table. NaN propagates (the
+/// FMU layer rejects NaN inputs; a direct caller gets NaN back, not a panic).
 fn interpolate(table: &[[f64; 2]], x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
     let last = table[table.len() - 1];
     if x >= last[0] {
         return last[1];

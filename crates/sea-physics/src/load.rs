@@ -6,7 +6,11 @@
 //!
 //! * [`LoadMode::Wall`] — infinite inertia: the spring's far side is held at zero
 //!   angle and speed (§2.5.3, "infinite inertial load"); the output reaction torque is
-//!   the torque the wall must supply.
+//!   the torque the wall must supply. Optionally ([`LoadParams::fixture_stiffness`] > 0)
+//!   the wall is reached through a compliant fixture: the attached parts (inertia
+//!   `attached_inertia`) ride on a torsional spring `K_f` (damping `c_f`) to ground,
+//!   `J_a·θ̈ = τ_spring − K_f·θ − c_f·θ̇`, and the reaction torque is `K_f·θ + c_f·θ̇`
+//!   (what a torsiometer in the fixture reads). Default off (rigid wall).
 //! * [`LoadMode::FiniteInertia`] — the bench's 3 kg mass at the end of a 0.6 m steel rod
 //!   rotating about the joint axis (§3.1.2, §2.5.4). θ = 0 with the rod hanging straight
 //!   down; for a horizontal joint axis `τ_gravity = m·g·l_cg·sin θ`, scaled by
@@ -73,6 +77,17 @@ pub struct LoadParams {
     pub resistive_torque: f64,
     /// Fixed internal RK4 step \[s\] (default 1e-4).
     pub internal_step: f64,
+    /// `Wall` mode only: torsional stiffness between the attached parts and ground
+    /// \[N·m/rad\]; 0 (default) = rigid wall, the far side held at zero. A finite value
+    /// stands for whatever compliance is in series with the SEA spring on the wall bench
+    /// (Fig. 2.18: bellows, torsiometer, steel bars; and, for the first mode, the
+    /// harmonic drive's flexspline, which is in series with the same spring and the same
+    /// dominant inertia). Not in the thesis.
+    #[serde(default)]
+    pub fixture_stiffness: f64,
+    /// `Wall` mode only: viscous damping of the fixture \[N·m·s/rad\] (default 0).
+    #[serde(default)]
+    pub fixture_damping: f64,
 }
 
 impl LoadParams {
@@ -90,7 +105,23 @@ impl LoadParams {
             attached_inertia: 0.01,
             resistive_torque: 0.0,
             internal_step: 1e-4,
+            fixture_stiffness: 0.0,
+            fixture_damping: 0.0,
         }
+    }
+
+    /// Wall reached through a compliant fixture of stiffness `fixture_stiffness`
+    /// \[N·m/rad\] (see [`LoadParams::fixture_stiffness`]).
+    pub fn compliant_wall(fixture_stiffness: f64) -> Self {
+        Self {
+            fixture_stiffness,
+            ..Self::base(LoadMode::Wall)
+        }
+    }
+
+    /// Whether the load side moves (every mode but the rigid wall).
+    pub fn has_motion(&self) -> bool {
+        self.mode != LoadMode::Wall || self.fixture_stiffness > 0.0
     }
 
     /// Output fixed to the wall (infinite inertial load, §2.5.3).
@@ -177,6 +208,8 @@ impl LoadParams {
             });
         }
         require_internal_step(self.internal_step)?;
+        require_non_negative("fixture_stiffness", self.fixture_stiffness)?;
+        require_non_negative("fixture_damping", self.fixture_damping)?;
         Ok(())
     }
 }
@@ -256,7 +289,7 @@ impl Load {
 
     /// Replaces the state (ignored for the wall, which stays at zero).
     pub fn set_state(&mut self, state: LoadState) {
-        if self.params.mode != LoadMode::Wall {
+        if self.params.has_motion() {
             self.state = state;
         }
     }
@@ -269,21 +302,42 @@ impl Load {
         }
     }
 
-    fn acceleration(&self, angle: f64, spring_torque: f64) -> f64 {
+    /// Torque of the compliant wall fixture on the attached parts (0 unless `Wall` with
+    /// `fixture_stiffness > 0`), positive against positive rotation.
+    fn fixture_torque(&self, angle: f64, speed: f64) -> f64 {
+        let p = &self.params;
+        if p.mode == LoadMode::Wall {
+            p.fixture_stiffness * angle + p.fixture_damping * speed
+        } else {
+            0.0
+        }
+    }
+
+    /// Inertia that moves with the load-side angle (the attached parts on a compliant
+    /// wall).
+    fn moving_inertia(&self) -> f64 {
+        match self.params.mode {
+            LoadMode::Wall => self.params.attached_inertia,
+            _ => self.params.inertia(),
+        }
+    }
+
+    fn acceleration(&self, angle: f64, speed: f64, spring_torque: f64) -> f64 {
         let p = &self.params;
         let gravity = p.gravity_torque_amplitude() * angle.sin();
-        (spring_torque - gravity - self.resistive()) / p.inertia()
+        (spring_torque - gravity - self.resistive() - self.fixture_torque(angle, speed))
+            / self.moving_inertia()
     }
 
     /// Advances by `h` with the spring torque held constant.
     pub fn step(&mut self, inputs: &LoadInputs, h: f64) {
-        if self.params.mode == LoadMode::Wall {
+        if !self.params.has_motion() {
             return;
         }
         let tau = inputs.spring_torque;
         let x = [self.state.angle, self.state.speed];
         let x = integrate(&x, h, self.params.internal_step, |x| {
-            [x[1], self.acceleration(x[0], tau)]
+            [x[1], self.acceleration(x[0], x[1], tau)]
         });
         self.state = LoadState {
             angle: x[0],
@@ -295,10 +349,21 @@ impl Load {
     pub fn outputs(&self, inputs: &LoadInputs) -> LoadOutputs {
         let p = &self.params;
         let s = &self.state;
-        if p.mode == LoadMode::Wall {
+        if !p.has_motion() {
             return LoadOutputs {
                 reaction_torque: inputs.spring_torque,
                 ..LoadOutputs::default()
+            };
+        }
+        if p.mode == LoadMode::Wall {
+            return LoadOutputs {
+                angle: s.angle,
+                speed: s.speed,
+                acceleration: self.acceleration(s.angle, s.speed, inputs.spring_torque),
+                reaction_torque: self.fixture_torque(s.angle, s.speed),
+                gravity_torque: 0.0,
+                kinetic_energy: 0.5 * p.attached_inertia * s.speed * s.speed,
+                potential_energy: 0.5 * p.fixture_stiffness * s.angle * s.angle,
             };
         }
         let mgl = p.gravity_torque_amplitude();
@@ -306,7 +371,7 @@ impl Load {
         LoadOutputs {
             angle: s.angle,
             speed: s.speed,
-            acceleration: self.acceleration(s.angle, inputs.spring_torque),
+            acceleration: self.acceleration(s.angle, s.speed, inputs.spring_torque),
             reaction_torque: gravity_torque + self.resistive(),
             gravity_torque,
             kinetic_energy: 0.5 * p.inertia() * s.speed * s.speed,
@@ -396,6 +461,44 @@ mod tests {
         let o = load.outputs(&inputs);
         assert_eq!((o.angle, o.speed, o.acceleration), (0.0, 0.0, 0.0));
         assert_eq!(o.reaction_torque, 7.0);
+    }
+
+    #[test]
+    fn compliant_wall_settles_at_the_fixture_deflection() {
+        let mut p = LoadParams::compliant_wall(2500.0);
+        p.fixture_damping = 5.0;
+        let mut load = Load::new(p).unwrap();
+        let inputs = LoadInputs {
+            spring_torque: 10.0,
+        };
+        for _ in 0..2000 {
+            load.step(&inputs, 1e-3);
+        }
+        let o = load.outputs(&inputs);
+        assert!((o.angle - 10.0 / 2500.0).abs() < 1e-9, "{}", o.angle);
+        assert!((o.reaction_torque - 10.0).abs() < 1e-6);
+        assert!(o.speed.abs() < 1e-6);
+        // Undamped, it oscillates at √(K_f/J_a) about the same point.
+        let mut load = Load::new(LoadParams::compliant_wall(2500.0)).unwrap();
+        let mut crossings = 0;
+        let mut prev = 0.0 - 10.0 / 2500.0;
+        for _ in 0..1000 {
+            load.step(&inputs, 1e-4);
+            let x = load.state().angle - 10.0 / 2500.0;
+            if prev < 0.0 && x >= 0.0 {
+                crossings += 1;
+            }
+            prev = x;
+        }
+        // 0.1 s at √(2500/0.01)/2π = 79.6 Hz: 7 or 8 upward crossings.
+        assert!((7..=8).contains(&crossings), "{crossings}");
+        let e = LoadParams {
+            fixture_stiffness: -1.0,
+            ..LoadParams::wall()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.name, "fixture_stiffness");
     }
 
     #[test]
