@@ -22,6 +22,8 @@ FMU_DIR = _path("EXOCOSIM_FMU_DIR", TARGET_DIR / "fmus")
 EXOCOSIM_BIN = _path("EXOCOSIM_BIN", TARGET_DIR / "release" / "exocosim")
 
 DRIVETRAIN_MODELS = ["Motor", "HarmonicDrive", "Spring"]
+# Kinematics FMUs (issue 5); AnfisIK loads its networks from the FMU's resources/.
+KINEMATICS_MODELS = ["Kinematics", "AnfisIK"]
 VERSIONS = ["fmi2", "fmi3"]
 
 

@@ -19,7 +19,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from conftest import DRIVETRAIN_MODELS, TARGET_DIR, VERSIONS, fmu_path
+from conftest import DRIVETRAIN_MODELS, KINEMATICS_MODELS, TARGET_DIR, VERSIONS, fmu_path
 
 
 def read_csv(path):
@@ -31,14 +31,14 @@ def read_csv(path):
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-@pytest.mark.parametrize("model", DRIVETRAIN_MODELS)
+@pytest.mark.parametrize("model", DRIVETRAIN_MODELS + KINEMATICS_MODELS)
 def test_fmpy_validate_finds_no_problems(version, model):
     problems = validate_fmu(str(fmu_path(version, model)))
     assert problems == [], "\n".join(problems)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-@pytest.mark.parametrize("model", DRIVETRAIN_MODELS)
+@pytest.mark.parametrize("model", DRIVETRAIN_MODELS + KINEMATICS_MODELS)
 def test_fmpy_simulation_matches_the_rust_model(version, model):
     ref = TARGET_DIR / "reference"
     in_names, inputs = read_csv(ref / f"{model}.inputs.csv")
@@ -235,3 +235,66 @@ def test_presets_and_overrides_reach_the_model():
     # EC 90 flat free run with the 24 V supply: near the 3190 rpm datasheet no-load speed.
     rpm = ec90["speed"][-1] * 60 / (2 * math.pi)
     assert abs(rpm - 3190) / 3190 < 0.05, rpm
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_anfis_ik_names_a_missing_network_file_and_a_bad_mode(version):
+    host = Host(version, "AnfisIK")
+    if version == "fmi2":
+        host.fmu.setupExperiment(startTime=0.0)
+        host.fmu.enterInitializationMode()
+    else:
+        host.fmu.enterInitializationMode(startTime=0.0)
+    host.fmu.setString([host.vr["network_file"]], ["no_such_network.json"])
+    with pytest.raises(FMICallException):
+        host.fmu.exitInitializationMode()
+    msg = host.last_message()
+    assert "network_file" in msg and "resources/no_such_network.json" in msg, msg
+    host.fmu.freeInstance()
+
+    host = Host(version, "AnfisIK")
+    if version == "fmi2":
+        host.fmu.setupExperiment(startTime=0.0)
+        host.fmu.enterInitializationMode()
+        host.fmu.setInteger([host.vr["mode"]], [2])
+    else:
+        host.fmu.enterInitializationMode(startTime=0.0)
+        host.fmu.setInt64([host.vr["mode"]], [2])
+    with pytest.raises(FMICallException):
+        host.fmu.exitInitializationMode()
+    assert "`mode`" in host.last_message() and "2-dof" in host.last_message()
+    host.fmu.freeInstance()
+
+
+def test_kinematics_feeds_anfis_ik_on_the_test_bench():
+    """Kinematics -> AnfisIK in one process, 2-dof test bench, all three IK modes, no filter."""
+    kin = Host("fmi3", "Kinematics")
+    kin.fmu.enterInitializationMode(startTime=0.0)
+    kin.fmu.setInt64([kin.vr["chain"]], [2])
+    kin.fmu.exitInitializationMode()
+    iks = {}
+    for mode in (1, 2, 3):
+        ik = Host("fmi3", "AnfisIK")
+        ik.fmu.enterInitializationMode(startTime=0.0)
+        ik.fmu.setInt64([ik.vr["chain"], ik.vr["mode"]], [2, mode])
+        ik.fmu.setInt32([ik.vr["moving_average_window"]], [0])
+        iks[mode] = ik
+    names = ["x", "y", "z", "roll", "pitch", "yaw", "r12", "r22", "r32"]
+    h = 1e-3
+    worst = {m: 0.0 for m in iks}
+    for k in range(2000):
+        t = k * h
+        q = [math.radians(12 * math.sin(2 * math.pi * t / 2.0)),
+             math.radians(-12.5 + 15 * math.sin(2 * math.pi * t / 1.25))]
+        kin.fmu.setFloat64([kin.vr["q1"], kin.vr["q2"]], q)
+        pose = kin.fmu.getFloat64([kin.vr[n] for n in names])
+        for mode, ik in iks.items():
+            ik.fmu.setFloat64([ik.vr[n] for n in names], pose)
+            if k == 0:
+                ik.fmu.exitInitializationMode()
+            got = ik.fmu.getFloat64([ik.vr["q1"], ik.vr["q2"]])
+            worst[mode] = max(worst[mode], max(abs(a - b) for a, b in zip(got, q)))
+            ik.step(t, h)
+        kin.step(t, h)
+    # anfis (bench network) ~1e-6 rad, analytic exact, open-loop differential drifts slowly.
+    assert worst[1] < 1e-5 and worst[2] < 1e-9 and worst[3] < 1e-3, worst

@@ -162,12 +162,11 @@ fn table_3_1_load_cases_behave_as_in_figs_3_1_to_3_4() {
     assert!(at(&t, &w, 3.0) < -0.2 && at(&t, &w, 3.0) < at(&t, &w, 0.5));
 }
 
+/// The 20 s chirp runs to the end with finite values (its wall time is measured by
+/// `cargo bench -p sea-analysis --bench chirp`, not here).
 #[test]
-fn twenty_second_chirp_runs_quickly() {
-    let start = std::time::Instant::now();
+fn twenty_second_chirp_runs_to_the_end() {
     let run = bench::wall_chirp(Actuator::Ec90Sta, 20.0).unwrap();
-    let elapsed = start.elapsed().as_secs_f64();
-    eprintln!("20 s chirp at 1 ms (EC90-STA, 20 001 rows): {elapsed:.3} s wall time");
     assert_eq!(run.len(), 20_001);
     assert!(
         run.column("spring.torque")
@@ -175,10 +174,6 @@ fn twenty_second_chirp_runs_quickly() {
             .iter()
             .all(|x| x.is_finite())
     );
-    // Release (how the figures are made): measured ≈ 0.2 s; unoptimised test builds of
-    // the workspace crates are ~10× slower.
-    let bound = if cfg!(debug_assertions) { 10.0 } else { 1.0 };
-    assert!(elapsed < bound, "{elapsed} s");
 }
 
 #[test]
@@ -188,7 +183,7 @@ fn checked_in_systems_are_generated_from_the_bench_parameters() {
         let current = std::fs::read_to_string(dir.join(&file)).unwrap_or_default();
         assert!(
             current == text,
-            "systems/{file} is out of date: run `cargo run -p sea-analysis --release -- systems`"
+            "systems/{file} is out of date: run `exocosim analyse systems`"
         );
     }
 }

@@ -409,6 +409,11 @@ pub static UNITS: &[UnitInfo] = &[
         display: Some(("mm", 1e3)),
     },
     UnitInfo {
+        name: "m/rad",
+        exponents: [0, 1, 0, 0, 0, 0, 0, -1],
+        display: Some(("mm/rad", 1e3)),
+    },
+    UnitInfo {
         name: "m/s",
         exponents: [0, 1, -1, 0, 0, 0, 0, 0],
         display: None,

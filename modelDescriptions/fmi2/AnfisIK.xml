@@ -1,0 +1,150 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="AnfisIK" guid="{exocosim-AnfisIK-0.1.0-1}" description="Inverse kinematics of the exoskeleton chains: ANFIS networks (shipped for the 2-dof case study, 2-dof test bench and 3-dof chain), analytic and differential IK for the 2-dof chains, joint clamping and the thesis&apos;s moving average" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="AnfisIK" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000.0"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="IkMode" description="Inverse-kinematics method">
+      <Enumeration>
+        <Item name="anfis" value="1" description="per-joint ANFIS networks from network_file (any chain)"/>
+        <Item name="analytic" value="2" description="analytic semi-recursive solution, branch nearest to the extrapolation (2-dof chains)"/>
+        <Item name="differential" value="3" description="q(k) = q(k-1) + pinv(J) (p(k) - p(k-1)) [+ K dt (p(k-1) - p(q(k-1)))] (2-dof chains)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ChainSelect" description="Built-in chain of the thesis">
+      <Enumeration>
+        <Item name="case_study" value="1" description="2-dof scapular chain, case study (Tables 2.8, 2.10; standard DH)"/>
+        <Item name="test_bench" value="2" description="2-dof scapular chain, test bench (Tables 2.11, 2.12; standard DH)"/>
+        <Item name="spherical" value="3" description="3-dof spherical glenohumeral chain (Tables 2.13, 2.14; modified DH)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning"/>
+    <Category name="logStatusDiscard" description="Calls that return discard"/>
+    <Category name="logStatusError" description="Calls that return an error"/>
+    <Category name="logStatusFatal" description="Calls that return fatal"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="x" valueReference="1" description="End-effector position x (all modes)" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="y" valueReference="2" description="End-effector position y (all modes)" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="z" valueReference="3" description="End-effector position z (all modes)" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="roll" valueReference="4" description="ZYX roll (about z); used only by networks trained on RPY inputs" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="pitch" valueReference="5" description="ZYX pitch (about y); used only by networks trained on RPY inputs" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="yaw" valueReference="6" description="ZYX yaw (about x); used only by networks trained on RPY inputs" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="r12" valueReference="7" description="End-effector y axis, x component; used by networks with continuous inputs (the shipped ones)" causality="input" variability="continuous">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="r22" valueReference="8" description="End-effector y axis, y component; used by networks with continuous inputs (the shipped ones)" causality="input" variability="continuous">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="r32" valueReference="9" description="End-effector y axis, z component; used by networks with continuous inputs (the shipped ones)" causality="input" variability="continuous">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="q1" valueReference="20" description="Joint angle 1, clamped to its limits, after the moving average" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="q2" valueReference="21" description="Joint angle 2, clamped to its limits, after the moving average" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="q3" valueReference="22" description="Joint angle 3, clamped, after the moving average; 0 on 2-dof chains" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="clamped" valueReference="23" description="True when an IK result of this sample lay outside the joint limits and was clamped" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="mode" valueReference="100" description="IK method; analytic and differential need a 2-dof chain" causality="parameter" variability="fixed">
+      <Enumeration declaredType="IkMode" start="1"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="chain" valueReference="101" description="Built-in chain; in anfis mode it selects the shipped network, and a network_file brings its own chain" causality="parameter" variability="fixed">
+      <Enumeration declaredType="ChainSelect" start="3"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="network_file" valueReference="102" description="ANFIS network JSON (kinematics crate, format_version 1); absolute or relative to resources/; empty: resources/anfis-&lt;chain&gt;.json shipped in the FMU" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="moving_average_window" valueReference="103" description="Causal moving average over this many samples (communication steps); 900 = 0.9 s at 1 ms as in the thesis; 0 or 1 = off" causality="parameter" variability="fixed">
+      <Integer start="900"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="initial_from_pose" valueReference="104" description="Differential mode: start from the analytic solution of the initial pose (true) or from initial_q1/initial_q2 (false)" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="initial_q1" valueReference="105" description="Differential mode, initial_from_pose = false: joint angle 1 at the start" causality="parameter" variability="fixed">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="initial_q2" valueReference="106" description="Differential mode, initial_from_pose = false: joint angle 2 at the start" causality="parameter" variability="fixed">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="feedback_gain" valueReference="107" description="Differential mode: position feedback gain K [1/s] (closed-loop IK); 0 = the thesis&apos;s open-loop method" causality="parameter" variability="fixed">
+      <Real unit="Hz" min="0.0" start="0.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="11" dependencies="2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="12" dependencies="2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="13" dependencies="2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="14" dependencies="2 3 4 5 6 7 8 9 10"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
