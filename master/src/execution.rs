@@ -178,7 +178,8 @@ struct Comp {
     externals: Vec<(usize, usize)>,
     in_mods: Vec<Modifier>,
     out_mods: Vec<Modifier>,
-    busy: Duration,
+    /// Time inside doStep, in [`ticks`] (converted to seconds at the end of a run).
+    busy_ticks: u64,
     steps: u64,
     saved: Option<SavedState>,
 }
@@ -265,9 +266,9 @@ impl Comp {
     fn do_step(&mut self, t: f64, h: f64, profile: bool) -> Result<StepOutcome, FmuError> {
         self.steps += 1;
         if profile {
-            let start = Instant::now();
+            let start = ticks::now();
             let r = self.inst.do_step(t, h);
-            self.busy += start.elapsed();
+            self.busy_ticks += ticks::now().wrapping_sub(start);
             r
         } else {
             self.inst.do_step(t, h)
@@ -689,7 +690,7 @@ impl Execution {
                 externals: Vec::new(),
                 in_mods: Vec::new(),
                 out_mods: Vec::new(),
-                busy: Duration::ZERO,
+                busy_ticks: 0,
                 steps: 0,
                 saved: None,
             });
@@ -1233,6 +1234,7 @@ impl Execution {
             p.restart();
         }
         let loop_start = Instant::now();
+        let loop_ticks_start = ticks::now();
         let mut bar: Option<indicatif::ProgressBar> = None;
         while !self.is_finished() {
             self.step()?;
@@ -1260,7 +1262,11 @@ impl Execution {
         for o in observers.iter_mut() {
             o.finish()?;
         }
-        let busy: Duration = self.comps.iter().map(|c| c.busy).sum();
+        // Convert the components' tick counts with the tick rate seen over the loop.
+        let loop_ticks = ticks::now().wrapping_sub(loop_ticks_start).max(1);
+        let per_tick = loop_time.as_secs_f64() / loop_ticks as f64;
+        let busy_of = |c: &Comp| Duration::from_secs_f64(c.busy_ticks as f64 * per_tick);
+        let busy: Duration = self.comps.iter().map(busy_of).sum();
         Ok(RunSummary {
             algorithm: self.config.algorithm,
             macro_steps: self.n,
@@ -1274,7 +1280,7 @@ impl Execution {
                 .iter()
                 .map(|c| ComponentStats {
                     name: c.name.clone(),
-                    do_step_time: c.busy,
+                    do_step_time: busy_of(c),
                     steps: c.steps,
                 })
                 .collect(),
@@ -1339,5 +1345,30 @@ fn logged(
         name: v.name.clone(),
         kind: v.declared_type.kind(),
         slot,
+    }
+}
+
+/// A cheap monotonic counter for per-component doStep timing. Reading the OS clock twice
+/// per FMU step costs tens of nanoseconds on virtual machines, as much as a trivial FMU's
+/// whole step; the x86-64 time-stamp counter costs a few. Counts are converted to seconds
+/// with the rate observed over the run, so only their ratio to wall time matters.
+mod ticks {
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    pub fn now() -> u64 {
+        // SAFETY: RDTSC has no preconditions on x86-64.
+        #[allow(unused_unsafe)]
+        unsafe {
+            core::arch::x86_64::_rdtsc()
+        }
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline]
+    pub fn now() -> u64 {
+        use std::sync::OnceLock;
+        use std::time::Instant;
+        static EPOCH: OnceLock<Instant> = OnceLock::new();
+        EPOCH.get_or_init(Instant::now).elapsed().as_nanos() as u64
     }
 }

@@ -97,20 +97,40 @@ fn write_value(buf: &mut String, kind: ValueKind, v: f64) {
 /// fmpy-style CSV: header `time,component.variable,…` (quoted only where needed), one row
 /// per output interval.
 ///
-/// Rows are formatted into a memory buffer and written to the file whole, at flush time
-/// (about once a second, or when the buffer passes [`CSV_BUFFER_LIMIT`]), so a killed run
-/// leaves a file of complete rows — a half-written last line would break most CSV readers.
+/// Formatting numbers is most of what recording costs, so it happens on a writer thread:
+/// `record` only copies the row's values into a batch, and full batches go to the writer,
+/// which formats and writes them. About once a second (the flush interval) the observer
+/// hands over what it has and waits until the writer has written it, so a killed run leaves
+/// a file of complete rows up to the last flush — a half-written last line would break most
+/// CSV readers — and the file never lags the run by more than the interval.
 pub struct CsvObserver {
     path: PathBuf,
-    file: Option<File>,
-    vars: Vec<(usize, ValueKind)>,
-    pending: String,
+    /// Values per row: time plus one per recorded variable.
+    width: usize,
+    slots: Vec<usize>,
+    batch: Vec<f64>,
+    rows_since_check: u32,
     last_flush: Instant,
     flush_interval: Duration,
+    writer: Option<CsvWriterThread>,
 }
 
-/// Pending CSV text that triggers a write before the flush interval has passed.
-pub const CSV_BUFFER_LIMIT: usize = 1 << 20;
+/// Rows handed to the writer in one message.
+pub const CSV_BATCH_ROWS: usize = 4096;
+
+enum CsvMessage {
+    /// Row-major values, `width` per row.
+    Rows(Vec<f64>),
+    /// Reply once everything sent before has been written.
+    Flush(std::sync::mpsc::SyncSender<()>),
+}
+
+struct CsvWriterThread {
+    tx: std::sync::mpsc::SyncSender<CsvMessage>,
+    /// Emptied batches come back for reuse.
+    recycled: std::sync::mpsc::Receiver<Vec<f64>>,
+    handle: std::thread::JoinHandle<std::io::Result<()>>,
+}
 
 impl CsvObserver {
     /// Flush at most this often (default [`FLUSH_INTERVAL`]; zero = after every row).
@@ -122,11 +142,13 @@ impl CsvObserver {
     pub fn new(path: &Path) -> CsvObserver {
         CsvObserver {
             path: path.to_owned(),
-            file: None,
-            vars: Vec::new(),
-            pending: String::new(),
+            width: 1,
+            slots: Vec::new(),
+            batch: Vec::new(),
+            rows_since_check: 0,
             last_flush: Instant::now(),
             flush_interval: FLUSH_INTERVAL,
+            writer: None,
         }
     }
 
@@ -137,17 +159,93 @@ impl CsvObserver {
         }
     }
 
-    fn write_pending(&mut self) -> Result<(), ObserverError> {
-        let Some(file) = self.file.as_mut() else {
+    /// The writer stopped (its send or reply failed): collect its I/O error.
+    fn writer_failed(&mut self) -> ObserverError {
+        match self.writer.take().map(|w| w.handle.join()) {
+            Some(Ok(Err(e))) => self.err(e),
+            Some(Err(_)) => self.err("the CSV writer thread panicked"),
+            _ => self.err("the CSV writer thread stopped"),
+        }
+    }
+
+    fn send_batch(&mut self) -> Result<(), ObserverError> {
+        if self.batch.is_empty() {
+            return Ok(());
+        }
+        let Some(w) = &self.writer else {
             return Ok(());
         };
-        if let Err(e) = file.write_all(self.pending.as_bytes()) {
-            return Err(self.err(e));
+        let next = w
+            .recycled
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(self.batch.capacity()));
+        let full = std::mem::replace(&mut self.batch, next);
+        if w.tx.send(CsvMessage::Rows(full)).is_err() {
+            return Err(self.writer_failed());
         }
-        self.pending.clear();
-        self.last_flush = Instant::now();
         Ok(())
     }
+
+    /// Hand over every row recorded so far and wait until the writer has written them.
+    fn flush(&mut self) -> Result<(), ObserverError> {
+        self.send_batch()?;
+        self.last_flush = Instant::now();
+        let Some(w) = &self.writer else {
+            return Ok(());
+        };
+        let (ack_tx, ack_rx) = std::sync::mpsc::sync_channel(1);
+        if w.tx.send(CsvMessage::Flush(ack_tx)).is_err() || ack_rx.recv().is_err() {
+            return Err(self.writer_failed());
+        }
+        Ok(())
+    }
+
+    fn stop_writer(&mut self) -> Result<(), ObserverError> {
+        self.flush()?;
+        if let Some(w) = self.writer.take() {
+            drop(w.tx);
+            match w.handle.join() {
+                Ok(Ok(())) => {}
+                Ok(Err(e)) => return Err(self.err(e)),
+                Err(_) => return Err(self.err("the CSV writer thread panicked")),
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The writer thread: formats row batches and appends them to the file.
+fn csv_writer(
+    mut file: File,
+    kinds: Vec<ValueKind>,
+    rx: std::sync::mpsc::Receiver<CsvMessage>,
+    recycle: std::sync::mpsc::SyncSender<Vec<f64>>,
+) -> std::io::Result<()> {
+    let width = kinds.len();
+    let mut text = String::new();
+    for message in rx {
+        match message {
+            CsvMessage::Rows(mut rows) => {
+                text.clear();
+                for row in rows.chunks_exact(width) {
+                    for (i, (&v, &kind)) in row.iter().zip(&kinds).enumerate() {
+                        if i > 0 {
+                            text.push(',');
+                        }
+                        write_value(&mut text, kind, v);
+                    }
+                    text.push('\n');
+                }
+                file.write_all(text.as_bytes())?;
+                rows.clear();
+                let _ = recycle.try_send(rows);
+            }
+            CsvMessage::Flush(ack) => {
+                let _ = ack.send(());
+            }
+        }
+    }
+    Ok(())
 }
 
 impl Observer for CsvObserver {
@@ -160,40 +258,57 @@ impl Observer for CsvObserver {
         names.extend(layout.variables.iter().map(|v| layout.column_name(v)));
         header.write_record(&names).map_err(|e| self.err(e))?;
         let header = header.into_inner().map_err(|e| self.err(e))?;
-        self.file = Some(File::create(&self.path).map_err(|e| self.err(e))?);
-        self.pending = String::from_utf8_lossy(&header).into_owned();
-        self.vars = layout.variables.iter().map(|v| (v.slot, v.kind)).collect();
-        self.write_pending()
+        let mut file = File::create(&self.path).map_err(|e| self.err(e))?;
+        file.write_all(&header).map_err(|e| self.err(e))?;
+        self.slots = layout.variables.iter().map(|v| v.slot).collect();
+        self.width = 1 + self.slots.len();
+        self.batch = Vec::with_capacity(CSV_BATCH_ROWS * self.width);
+        let mut kinds = vec![ValueKind::Real];
+        kinds.extend(layout.variables.iter().map(|v| v.kind));
+        let (tx, rx) = std::sync::mpsc::sync_channel(4);
+        let (recycle_tx, recycled) = std::sync::mpsc::sync_channel(4);
+        let handle = std::thread::Builder::new()
+            .name("csv-writer".into())
+            .spawn(move || csv_writer(file, kinds, rx, recycle_tx))
+            .map_err(|e| self.err(e))?;
+        self.writer = Some(CsvWriterThread {
+            tx,
+            recycled,
+            handle,
+        });
+        self.last_flush = Instant::now();
+        Ok(())
     }
 
     fn record(&mut self, time: f64, values: &[f64]) -> Result<(), ObserverError> {
-        write_value(&mut self.pending, ValueKind::Real, time);
-        for &(slot, kind) in &self.vars {
-            self.pending.push(',');
-            write_value(&mut self.pending, kind, values[slot]);
+        self.batch.push(time);
+        self.batch.extend(self.slots.iter().map(|&s| values[s]));
+        if self.batch.len() >= CSV_BATCH_ROWS * self.width {
+            self.send_batch()?;
         }
-        self.pending.push('\n');
-        if self.pending.len() >= CSV_BUFFER_LIMIT
-            || self.last_flush.elapsed() >= self.flush_interval
+        // Reading the clock every row would cost as much as the copy; every 64 rows is
+        // still far more often than the one-second interval needs.
+        self.rows_since_check += 1;
+        if self.flush_interval.is_zero()
+            || (self.rows_since_check >= 64 && self.last_flush.elapsed() >= self.flush_interval)
         {
-            self.write_pending()?;
+            self.rows_since_check = 0;
+            self.flush()?;
+        } else if self.rows_since_check >= 64 {
+            self.rows_since_check = 0;
         }
         Ok(())
     }
 
     fn finish(&mut self) -> Result<(), ObserverError> {
-        self.write_pending()?;
-        if let Some(f) = self.file.take() {
-            f.sync_all().map_err(|e| self.err(e))?;
-        }
-        Ok(())
+        self.stop_writer()
     }
 }
 
 /// A run that ends with an error drops its observers without `finish`: keep its rows.
 impl Drop for CsvObserver {
     fn drop(&mut self) {
-        let _ = self.write_pending();
+        let _ = self.stop_writer();
     }
 }
 
