@@ -30,5 +30,5 @@ pub use anfis::{Anfis, IkNetworks, MfKind, TrainOptions};
 pub use chain::{Chain, Convention, Limits, Link};
 pub use ik::{AnfisIk, Branch, Differential, TwoDof};
 pub use pose::{InputRepr, Pose};
-pub use spec::{Builtin, ChainSpec, load_chain};
+pub use spec::{Builtin, CHAIN_ITEMS, ChainSpec, load_chain};
 pub use trajectory::{Density, IkErrors, JointTrajectory};

@@ -236,7 +236,38 @@ pub enum Builtin {
     ThreeDof,
 }
 
+/// The chains an FMU `chain` enumeration offers, as `(item name, value, description)`,
+/// with [`Builtin::from_item`] mapping a value back. Shared by the Kinematics and AnfisIK
+/// FMUs so their `ChainSelect` types agree.
+pub static CHAIN_ITEMS: &[(&str, i32, &str)] = &[
+    (
+        "case_study",
+        1,
+        "2-dof scapular chain, case study (Tables 2.8, 2.10; standard DH)",
+    ),
+    (
+        "test_bench",
+        2,
+        "2-dof scapular chain, test bench (Tables 2.11, 2.12; standard DH)",
+    ),
+    (
+        "spherical",
+        3,
+        "3-dof spherical glenohumeral chain (Tables 2.13, 2.14; modified DH)",
+    ),
+];
+
 impl Builtin {
+    /// The built-in of a [`CHAIN_ITEMS`] value (`None` outside 1…3).
+    pub fn from_item(value: i32) -> Option<Builtin> {
+        match value {
+            1 => Some(Self::TwoDofCaseDh),
+            2 => Some(Self::TwoDofBenchDh),
+            3 => Some(Self::ThreeDof),
+            _ => None,
+        }
+    }
+
     /// Every built-in.
     pub const ALL: [Builtin; 5] = [
         Self::TwoDofCaseDh,

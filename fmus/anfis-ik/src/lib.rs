@@ -11,7 +11,7 @@
 //! steps gets the same answer, and `q(t)` is the IK of `pose(t)` without a one-step delay,
 //! as in the thesis's (algebraic) Simulink blocks.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};
 use kinematics::anfis::Scratch;
@@ -54,27 +54,11 @@ pub static MODE: EnumType = EnumType {
     ],
 };
 
-/// Built-in chain (same items as the Kinematics FMU's `chain`).
+/// Built-in chain (the same items as the Kinematics FMU's `chain`).
 pub static CHAIN_SELECT: EnumType = EnumType {
     name: "ChainSelect",
     description: "Built-in chain of the thesis",
-    items: &[
-        (
-            "case_study",
-            1,
-            "2-dof scapular chain, case study (Tables 2.8, 2.10; standard DH)",
-        ),
-        (
-            "test_bench",
-            2,
-            "2-dof scapular chain, test bench (Tables 2.11, 2.12; standard DH)",
-        ),
-        (
-            "spherical",
-            3,
-            "3-dof spherical glenohumeral chain (Tables 2.13, 2.14; modified DH)",
-        ),
-    ],
+    items: kinematics::CHAIN_ITEMS,
 };
 
 const ANFIS: i32 = 1;
@@ -83,26 +67,13 @@ const DIFFERENTIAL: i32 = 3;
 
 /// Built-in chain and its `kinematics` name for a `chain` value.
 pub fn builtin_of(v: i32) -> Option<(Builtin, &'static str)> {
-    match v {
-        1 => Some((Builtin::TwoDofCaseDh, "2dof-case")),
-        2 => Some((Builtin::TwoDofBenchDh, "2dof-bench")),
-        3 => Some((Builtin::ThreeDof, "3dof")),
-        _ => None,
-    }
-}
-
-/// Absolute paths as given; relative ones inside the FMU's `resources/`.
-pub fn resolve_file(name: &str, file: &str, resources: Option<&Path>) -> Result<PathBuf, String> {
-    let p = Path::new(file);
-    if p.is_absolute() {
-        return Ok(p.to_owned());
-    }
-    match resources {
-        Some(dir) => Ok(dir.join(p)),
-        None => Err(format!(
-            "{name} `{file}` is relative but the host gave no resources directory; use an absolute path"
-        )),
-    }
+    let builtin = Builtin::from_item(v)?;
+    let name = match builtin {
+        Builtin::TwoDofCaseDh => "2dof-case",
+        Builtin::TwoDofBenchDh => "2dof-bench",
+        _ => "3dof",
+    };
+    Some((builtin, name))
 }
 
 /// What a step remembers from the previous ones (the FMU state besides the parameters).
@@ -201,7 +172,7 @@ impl AnfisIkFmu {
             } else {
                 (self.network_file.clone(), "network_file")
             };
-            let path = resolve_file("network_file", &file, resources)
+            let path = fmu_export::resource_file("network_file", &file, resources)
                 .map_err(|e| ModelError::Failed(format!("{e} (chain {name})")))?;
             if !path.is_file() {
                 return Err(ModelError::Failed(format!(

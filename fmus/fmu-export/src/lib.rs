@@ -52,3 +52,22 @@ pub fn apply_overrides<P>(
         }
     }
 }
+
+/// The file a path-valued parameter names: an absolute path as given, a relative one inside
+/// the FMU's `resources/` folder. The error names the parameter.
+pub fn resource_file(
+    parameter: &str,
+    file: &str,
+    resources: Option<&std::path::Path>,
+) -> Result<std::path::PathBuf, String> {
+    let p = std::path::Path::new(file);
+    if p.is_absolute() {
+        return Ok(p.to_owned());
+    }
+    match resources {
+        Some(dir) => Ok(dir.join(p)),
+        None => Err(format!(
+            "{parameter} `{file}` is relative but the host gave no resources directory; use an absolute path"
+        )),
+    }
+}

@@ -7,59 +7,18 @@
 //! (direct feedthrough, computed in `update_outputs`); the model has no state and `do_step`
 //! only returns Complete.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};
 use kinematics::{Builtin, Chain, Pose, load_chain};
 use serde::{Deserialize, Serialize};
 
-/// The built-in chains selectable by the `chain` parameter.
+/// The built-in chains selectable by the `chain` parameter (shared with AnfisIK).
 pub static CHAIN_SELECT: EnumType = EnumType {
     name: "ChainSelect",
     description: "Built-in chain of the thesis",
-    items: &[
-        (
-            "case_study",
-            1,
-            "2-dof scapular chain, case study (Tables 2.8, 2.10; standard DH)",
-        ),
-        (
-            "test_bench",
-            2,
-            "2-dof scapular chain, test bench (Tables 2.11, 2.12; standard DH)",
-        ),
-        (
-            "spherical",
-            3,
-            "3-dof spherical glenohumeral chain (Tables 2.13, 2.14; modified DH)",
-        ),
-    ],
+    items: kinematics::CHAIN_ITEMS,
 };
-
-/// The built-in chain of a `chain` enumeration value (`None` outside 1…3).
-pub fn builtin_of(v: i32) -> Option<Builtin> {
-    match v {
-        1 => Some(Builtin::TwoDofCaseDh),
-        2 => Some(Builtin::TwoDofBenchDh),
-        3 => Some(Builtin::ThreeDof),
-        _ => None,
-    }
-}
-
-/// Resolves a file parameter: absolute paths are used as given, relative ones are taken
-/// relative to the FMU's `resources/` directory.
-pub fn resolve_file(name: &str, file: &str, resources: Option<&Path>) -> Result<PathBuf, String> {
-    let p = Path::new(file);
-    if p.is_absolute() {
-        return Ok(p.to_owned());
-    }
-    match resources {
-        Some(dir) => Ok(dir.join(p)),
-        None => Err(format!(
-            "{name} `{file}` is relative but the host gave no resources directory; use an absolute path"
-        )),
-    }
-}
 
 /// Output values, recomputed from the inputs by `update_outputs`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -95,11 +54,11 @@ impl KinematicsFmu {
     /// own resources directory.
     pub fn load(&mut self, resources: Option<&Path>) -> Result<(), ModelError> {
         let chain = if self.chain_file.is_empty() {
-            builtin_of(self.chain_select)
+            Builtin::from_item(self.chain_select)
                 .ok_or_else(|| ModelError::Failed(format!("chain = {}", self.chain_select)))?
                 .chain()
         } else {
-            let path = resolve_file("chain_file", &self.chain_file, resources)
+            let path = fmu_export::resource_file("chain_file", &self.chain_file, resources)
                 .map_err(ModelError::Failed)?;
             let text = path.to_str().ok_or_else(|| {
                 ModelError::Failed(format!("chain_file {} is not valid UTF-8", path.display()))
@@ -254,7 +213,7 @@ static VARIABLES: &[Variable<KinematicsFmu>] = &[
         .set_i32(|m, v| {
             m.chain_select = v;
             // Out-of-range values are kept so that ExitInitializationMode names them.
-            if let Some(b) = builtin_of(v) {
+            if let Some(b) = Builtin::from_item(v) {
                 m.chain = b.chain();
             }
         })
@@ -289,7 +248,7 @@ impl FmuModel for KinematicsFmu {
     }
 
     fn validate(&self) -> Result<(), ParamError> {
-        if builtin_of(self.chain_select).is_none() {
+        if Builtin::from_item(self.chain_select).is_none() {
             return Err(ParamError {
                 name: "chain",
                 value: self.chain_select as f64,

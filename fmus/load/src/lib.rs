@@ -254,18 +254,7 @@ impl FmuModel for LoadFmu {
                         .into(),
             });
         }
-        for (name, value) in [
-            ("initial_angle", self.initial_angle),
-            ("initial_speed", self.initial_speed),
-        ] {
-            if !value.is_finite() {
-                return Err(ParamError {
-                    name,
-                    value,
-                    allowed: "must be finite".into(),
-                });
-            }
-        }
+        // initial_angle/initial_speed: any finite value (the export layer rejects NaN/inf).
         Ok(())
     }
 

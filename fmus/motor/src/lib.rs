@@ -241,20 +241,9 @@ impl FmuModel for MotorFmu {
     }
 
     fn validate(&self) -> Result<(), ParamError> {
-        self.params.validate().map_err(param_error)?;
-        for (name, value) in [
-            ("initial_angle", self.initial_angle),
-            ("initial_speed", self.initial_speed),
-        ] {
-            if !value.is_finite() {
-                return Err(ParamError {
-                    name,
-                    value,
-                    allowed: "must be finite".into(),
-                });
-            }
-        }
-        Ok(())
+        // initial_angle/initial_speed may be any finite value (the export layer rejects
+        // NaN/inf), so only the motor constants need checking.
+        self.params.validate().map_err(param_error)
     }
 
     fn initialize(&mut self, _ctx: &mut Context) -> Result<(), ModelError> {

@@ -226,17 +226,7 @@ impl SignalSourceFmu {
     }
 
     fn table_path(&self, resources: Option<&Path>) -> Result<PathBuf, String> {
-        let p = Path::new(&self.table_file);
-        if p.is_absolute() {
-            return Ok(p.to_owned());
-        }
-        match resources {
-            Some(dir) => Ok(dir.join(p)),
-            None => Err(format!(
-                "table_file `{}` is relative but the host gave no resources directory",
-                self.table_file
-            )),
-        }
+        fmu_export::resource_file("table_file", &self.table_file, resources)
     }
 }
 
