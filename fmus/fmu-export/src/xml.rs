@@ -188,12 +188,6 @@ pub fn check_table<M: FmuModel>() -> Result<(), String> {
                 v.name
             ));
         }
-        if let Access::Float64 { .. } = v.access
-            && v.variability == Variability::Discrete
-            && v.causality == Causality::Input
-        {
-            // Allowed by both standards; nothing to check.
-        }
     }
     Ok(())
 }
