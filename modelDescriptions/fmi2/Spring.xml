@@ -153,10 +153,6 @@
     <ScalarVariable name="load_encoder_offset" valueReference="107" description="Zero offset of the load-side encoder" causality="parameter" variability="fixed">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <!-- index 25 -->
-    <ScalarVariable name="internal_step" valueReference="108" description="Fixed internal RK4 step of the hysteresis state" causality="parameter" variability="fixed">
-      <Real unit="s" start="0.0001"/>
-    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

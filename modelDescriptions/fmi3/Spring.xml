@@ -77,7 +77,6 @@
     <Float64 name="configured_stiffness" valueReference="105" description="Stiffness the bench uses for tau = K*delta (default: the stiffness)" causality="parameter" variability="fixed" unit="N.m/rad" start="988.0"/>
     <Float64 name="gear_encoder_offset" valueReference="106" description="Zero offset of the gear-side encoder" causality="parameter" variability="fixed" unit="rad" start="0.0"/>
     <Float64 name="load_encoder_offset" valueReference="107" description="Zero offset of the load-side encoder" causality="parameter" variability="fixed" unit="rad" start="0.0"/>
-    <Float64 name="internal_step" valueReference="108" description="Fixed internal RK4 step of the hysteresis state" causality="parameter" variability="fixed" unit="s" start="0.0001"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="1 2 3 4"/>

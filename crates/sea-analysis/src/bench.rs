@@ -20,7 +20,7 @@
 //!   thesis*: chosen so the regression RMSE on the wall chirp is of the order the thesis
 //!   reports, 0.18–0.26 N·m, with the star wider than the spirals as in Fig. 3.11).
 //!   The Dahl initial slope stays at the sea-physics default (= K); the hysteresis state
-//!   is integrated at [`SPRING_INTERNAL_STEP`] (numerical, see there).
+//!   is integrated in closed form by sea-physics, so no step size is needed for it.
 //! * **Load** — Wall: rigid wall reached through a compliant fixture,
 //!   [`FIXTURE_STIFFNESS`] (*not in the thesis*: series compliance of the harmonic
 //!   drive's flexspline and the bench's bellows/torsiometer/bars, each of order
@@ -36,13 +36,6 @@ use sea_physics::{
 /// Series stiffness between the spring's output flange and ground on the wall bench
 /// \[N·m/rad\] (see the module docs; not in the thesis).
 pub const FIXTURE_STIFFNESS: f64 = 2500.0;
-
-/// Internal RK4 step of the spring's hysteresis state \[s\] (numerical). The Dahl ODE's
-/// stiffness is `σ·|Δθ̇|/τ_max`; with σ = K ≈ 1e3 N·m/rad, τ_max = 0.25 N·m and the light
-/// Table 3.1 loads ringing at |Δθ̇| ≈ 10 rad/s it reaches 4e4 1/s, beyond RK4's stability
-/// at the sea-physics default 1e-4 s (2.8/1e-4 = 2.8e4 1/s): the 35 N·m case diverges.
-/// 2.5e-5 s keeps a margin of 2.8 for every bench experiment.
-pub const SPRING_INTERNAL_STEP: f64 = 2.5e-5;
 
 /// Harmonic-drive wave-generator inertia \[kg·m²\] (sea-physics' catalogue value).
 pub const WAVE_GENERATOR_INERTIA: f64 = 0.054e-4;
@@ -122,7 +115,6 @@ impl Actuator {
         p.motor.viscous_friction = viscous_friction(&p.motor);
         p.motor.coulomb_friction_torque = 0.0;
         p.spring.hysteresis_torque = self.hysteresis_torque();
-        p.spring.internal_step = SPRING_INTERNAL_STEP;
         p
     }
 }

@@ -112,7 +112,6 @@ fn drivetrain_bindings(
             }),
         ),
         ("hysteresis_torque", Value::Real(p.spring.hysteresis_torque)),
-        ("internal_step", Value::Real(p.spring.internal_step)),
     ];
     let l = &p.load;
     let mut load = vec![(

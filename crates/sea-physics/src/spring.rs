@@ -16,7 +16,10 @@
 //!   h = 1 ms) that the zero-order-hold torque exchange adds in co-simulation (see
 //!   [`crate::drivetrain`]).
 //! * `τ_h` — a Dahl hysteresis element integrated from the deflection rate:
-//!   `dτ_h/dt = σ·Δθ̇·(1 − sgn(Δθ̇)·τ_h/τ_max)`. `τ_max` is the half-width of the
+//!   `dτ_h/dt = σ·Δθ̇·(1 − sgn(Δθ̇)·τ_h/τ_max)`. With the deflection rate held over a
+//!   communication step (as a master holds it) this is linear in τ_h and is integrated
+//!   exactly: τ_h relaxes to ±τ_max with rate σ·|Δθ̇|/τ_max, however stiff that is (an
+//!   explicit integrator diverges when light loads ring fast). `τ_max` is the half-width of the
 //!   torque–deflection loop (the loop is 2·τ_max tall once the deflection sweeps more
 //!   than a few τ_max/σ), `σ` the initial slope after a reversal. Default τ_max = 0
 //!   (off): Fig. 3.11 shows the loops but the thesis gives no number. As a guide, with
@@ -32,8 +35,7 @@
 //! regression's 961.47 N·m/rad for SPT1P).
 
 use crate::encoder::{AksimEncoder, EncoderMounting, sensed_deflection};
-use crate::integrate::integrate;
-use crate::{ParamError, require_internal_step, require_non_negative, require_positive};
+use crate::{ParamError, require_non_negative, require_positive};
 use serde::{Deserialize, Serialize};
 
 /// The compliant elements of the thesis.
@@ -77,8 +79,6 @@ pub struct SpringParams {
     pub gear_encoder_offset: f64,
     /// Zero offset of the load-side encoder \[rad\] (default 0).
     pub load_encoder_offset: f64,
-    /// Fixed internal RK4 step for the hysteresis state \[s\] (default 1e-4).
-    pub internal_step: f64,
 }
 
 impl SpringParams {
@@ -107,7 +107,6 @@ impl SpringParams {
             },
             gear_encoder_offset: 0.0,
             load_encoder_offset: 0.0,
-            internal_step: 1e-4,
         }
     }
 
@@ -172,7 +171,6 @@ impl SpringParams {
                 allowed: "load_encoder_offset must be finite".into(),
             });
         }
-        require_internal_step(self.internal_step)?;
         Ok(())
     }
 }
@@ -267,29 +265,34 @@ impl Spring {
         self.state = state;
     }
 
-    fn hysteresis_rate(&self, rate: f64, tau_h: f64) -> f64 {
-        let p = &self.params;
-        if p.hysteresis_torque == 0.0 {
-            return 0.0;
-        }
-        p.hysteresis_stiffness * rate * (1.0 - rate.signum() * tau_h / p.hysteresis_torque)
-    }
-
     /// Advances the hysteresis state by `h` with the inputs held constant (the
-    /// deflection rate is the held quantity).
+    /// deflection rate is the held quantity), in closed form: with `s = sgn(Δθ̇)` and
+    /// `λ = σ·|Δθ̇|/τ_max`, `τ_h(h) = s·τ_max + (τ_h(0) − s·τ_max)·e^(−λh)`, and the energy
+    /// dissipated is `∫ (c·Δθ̇² + τ_h·Δθ̇) dt` over the step.
     pub fn step(&mut self, inputs: &SpringInputs, h: f64) {
+        if h.is_nan() || h <= 0.0 {
+            return;
+        }
         let rate = inputs.gear_speed - inputs.load_speed;
-        let c = self.params.damping;
-        let x = [self.state.hysteresis_torque, self.state.dissipated_energy];
-        let x = integrate(&x, h, self.params.internal_step, |x| {
-            [
-                self.hysteresis_rate(rate, x[0]),
-                c * rate * rate + x[0] * rate,
-            ]
-        });
+        let p = &self.params;
+        let z0 = self.state.hysteresis_torque;
+        let (z, z_integral) = if p.hysteresis_torque == 0.0 || rate == 0.0 {
+            (z0, z0 * h)
+        } else {
+            let target = rate.signum() * p.hysteresis_torque;
+            let lambda = p.hysteresis_stiffness * rate.abs() / p.hysteresis_torque;
+            // 1 − e^(−λh), accurate for small λh.
+            let decayed = -(-lambda * h).exp_m1();
+            (
+                target + (z0 - target) * (1.0 - decayed),
+                target * h + (z0 - target) * decayed / lambda,
+            )
+        };
         self.state = SpringState {
-            hysteresis_torque: x[0],
-            dissipated_energy: x[1],
+            hysteresis_torque: z,
+            dissipated_energy: self.state.dissipated_energy
+                + p.damping * rate * rate * h
+                + rate * z_integral,
         };
     }
 
@@ -318,6 +321,48 @@ impl Spring {
 
 #[cfg(test)]
 mod tests {
+
+    fn hysteretic() -> Spring {
+        let mut p = SpringParams::sta();
+        p.hysteresis_torque = 0.25;
+        Spring::new(p).unwrap()
+    }
+
+    #[test]
+    fn hysteresis_step_is_exact_and_split_independent() {
+        let inputs = SpringInputs {
+            gear_speed: 0.3,
+            ..Default::default()
+        };
+        let (mut a, mut b) = (hysteretic(), hysteretic());
+        for _ in 0..10 {
+            a.step(&inputs, 1e-3);
+        }
+        b.step(&inputs, 1e-2);
+        assert!((a.state().hysteresis_torque - b.state().hysteresis_torque).abs() < 1e-14);
+        assert!((a.state().dissipated_energy - b.state().dissipated_energy).abs() < 1e-14);
+        // Against the closed form of dτ/dt = σ r (1 − τ/τmax) from τ = 0.
+        let lambda = 1073.0 * 0.3 / 0.25;
+        let exact = 0.25 * (1.0 - (-lambda * 1e-2f64).exp());
+        assert!((b.state().hysteresis_torque - exact).abs() < 1e-15);
+    }
+
+    #[test]
+    fn stiff_hysteresis_stays_within_its_half_width() {
+        // |Δθ̇| = 50 rad/s: λ = 2e5 1/s, far beyond what an explicit 1e-4 s step survives.
+        let mut s = hysteretic();
+        for k in 0..200 {
+            let r = if (k / 7) % 2 == 0 { 50.0 } else { -50.0 };
+            let inputs = SpringInputs {
+                gear_speed: r,
+                ..Default::default()
+            };
+            s.step(&inputs, 1e-3);
+            assert!(s.state().hysteresis_torque.abs() <= 0.25 + 1e-12);
+            assert!(s.state().dissipated_energy >= 0.0);
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -63,7 +63,6 @@ fmu_export::overridable_parameters! {
     4 => configured_stiffness, 105, "N.m/rad", "Stiffness the bench uses for tau = K*delta (default: the stiffness)";
     5 => gear_encoder_offset, 106, "rad", "Zero offset of the gear-side encoder";
     6 => load_encoder_offset, 107, "rad", "Zero offset of the load-side encoder";
-    7 => internal_step, 108, "s", "Fixed internal RK4 step of the hysteresis state";
 }
 
 #[derive(Clone, Serialize, Deserialize)]
