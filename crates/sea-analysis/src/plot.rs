@@ -40,6 +40,65 @@ fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+type LinearChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A captioned chart with labelled axes over the given ranges (unlabelled without a font).
+fn labelled_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<LinearChart<'a, 'b>> {
+    let mut builder = ChartBuilder::on(root);
+    if text_available() {
+        builder.caption(title, ("sans-serif", 20));
+    }
+    let mut chart = builder
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    let mut mesh = chart.configure_mesh();
+    if text_available() {
+        mesh.x_desc(x_desc).y_desc(y_desc);
+    } else {
+        mesh.x_labels(0).y_labels(0);
+    }
+    mesh.draw().map_err(err)?;
+    Ok(chart)
+}
+
+/// Up to ~20 000 translucent sample dots (more only blur the figure and slow it down),
+/// with a legend entry when `label` is given.
+fn draw_samples(
+    chart: &mut LinearChart<'_, '_>,
+    x: &[f64],
+    y: &[f64],
+    label: Option<&str>,
+) -> Result<()> {
+    let stride = (x.len() / 20_000).max(1);
+    let anno = chart
+        .draw_series(
+            x.iter()
+                .zip(y)
+                .step_by(stride)
+                .map(|(a, b)| Circle::new((*a, *b), 1, PALETTE[0].mix(0.35).filled())),
+        )
+        .map_err(err)?;
+    if let Some(label) = label {
+        anno.label(label)
+            .legend(|(x, y)| Circle::new((x + 10, y), 3, PALETTE[0].filled()));
+    }
+    Ok(())
+}
+
 /// Bode magnitude (dB of |H|) of one or more responses between `f_min` and `f_max`, with
 /// an optional vertical marker per series (e.g. the thesis's measured resonance).
 pub fn bode_magnitude(
@@ -187,37 +246,16 @@ pub fn scatter_with_fit(
     let root = BitMapBackend::new(path, (800, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (xlo, xhi) = range_of(deflection.iter().copied());
-    let (ylo, yhi) = range_of(torque.iter().copied());
-    let mut builder = ChartBuilder::on(&root);
-    if text_available() {
-        builder.caption(title, ("sans-serif", 20));
-    }
-    let mut chart = builder
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xlo..xhi, ylo..yhi)
-        .map_err(err)?;
-    let mut mesh = chart.configure_mesh();
-    if text_available() {
-        mesh.x_desc("sensed deflection Δθ [rad]")
-            .y_desc("torque τ [N·m]");
-    } else {
-        mesh.x_labels(0).y_labels(0);
-    }
-    mesh.draw().map_err(err)?;
-    let stride = (deflection.len() / 20_000).max(1);
-    chart
-        .draw_series(
-            deflection
-                .iter()
-                .zip(torque)
-                .step_by(stride)
-                .map(|(x, y)| Circle::new((*x, *y), 1, PALETTE[0].mix(0.35).filled())),
-        )
-        .map_err(err)?
-        .label("samples")
-        .legend(|(x, y)| Circle::new((x + 10, y), 3, PALETTE[0].filled()));
+    let y = range_of(torque.iter().copied());
+    let mut chart = labelled_chart(
+        &root,
+        title,
+        (xlo, xhi),
+        y,
+        "sensed deflection Δθ [rad]",
+        "torque τ [N·m]",
+    )?;
+    draw_samples(&mut chart, deflection, torque, Some("samples"))?;
     let line = |x: f64| fit.intercept.estimate + fit.slope.estimate * x;
     chart
         .draw_series(LineSeries::new(
@@ -259,36 +297,15 @@ pub fn residuals(
         .zip(torque)
         .map(|(x, y)| y - fit.intercept.estimate - fit.slope.estimate * x)
         .collect();
-    let (xlo, xhi) = range_of(deflection.iter().copied());
-    let (ylo, yhi) = range_of(r.iter().copied());
-    let mut builder = ChartBuilder::on(&root);
-    if text_available() {
-        builder.caption(title, ("sans-serif", 20));
-    }
-    let mut chart = builder
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xlo..xhi, ylo..yhi)
-        .map_err(err)?;
-    let mut mesh = chart.configure_mesh();
-    if text_available() {
-        mesh.x_desc("sensed deflection Δθ [rad]")
-            .y_desc("residual τ − fit [N·m]");
-    } else {
-        mesh.x_labels(0).y_labels(0);
-    }
-    mesh.draw().map_err(err)?;
-    let stride = (deflection.len() / 20_000).max(1);
-    chart
-        .draw_series(
-            deflection
-                .iter()
-                .zip(&r)
-                .step_by(stride)
-                .map(|(x, y)| Circle::new((*x, *y), 1, PALETTE[0].mix(0.35).filled())),
-        )
-        .map_err(err)?;
+    let mut chart = labelled_chart(
+        &root,
+        title,
+        range_of(deflection.iter().copied()),
+        range_of(r.iter().copied()),
+        "sensed deflection Δθ [rad]",
+        "residual τ − fit [N·m]",
+    )?;
+    draw_samples(&mut chart, deflection, &r, None)?;
     root.present().map_err(err)?;
     Ok(())
 }
