@@ -1,6 +1,6 @@
 //! `cargo xtask <command>`: the project's build automation.
 //!
-//! - `fmus [--bless]`: build every FMU crate under `fmus/` in release mode and write
+//! - `fmus [--bless] [--only pkg,…]`: build every FMU crate (or the named packages) under `fmus/` in release mode and write
 //!   `target/fmus/fmi2/<Model>.fmu` and `target/fmus/fmi3/<Model>.fmu`. The modelDescription
 //!   inside each archive is read from the binary it ships with; it must equal the checked-in
 //!   copy under `modelDescriptions/` (`--bless` rewrites the copies instead of failing).
@@ -26,13 +26,19 @@ fn run() -> Result<()> {
     let ws = Workspace::discover()?;
     match args.first().map(String::as_str) {
         Some("fmus") => {
-            package::package_all(&ws, args.iter().any(|a| a == "--bless"))?;
+            let only: Vec<String> = args
+                .iter()
+                .skip_while(|a| *a != "--only")
+                .nth(1)
+                .map(|list| list.split(',').map(str::to_owned).collect())
+                .unwrap_or_default();
+            package::package_all(&ws, args.iter().any(|a| a == "--bless"), &only)?;
         }
         Some("test") => test(&ws)?,
         Some("demo") => demo(&ws)?,
         _ => bail!(
-            "usage: cargo xtask fmus [--bless] | test | demo\n\
-             fmus  build and package every FMU into target/fmus/{{fmi2,fmi3}}/\n\
+            "usage: cargo xtask fmus [--bless] [--only pkg,pkg] | test | demo\n\
+             fmus  build and package every FMU (or only the named packages) into target/fmus/{{fmi2,fmi3}}/\n\
              test  run every test (Rust and Python), as CI does\n\
              demo  package the FMUs and run the default system"
         ),
@@ -137,7 +143,7 @@ fn exocosim_bin(ws: &Workspace) -> PathBuf {
 fn test(ws: &Workspace) -> Result<()> {
     let started = std::time::Instant::now();
     run_cmd(ws, Command::new(cargo()).args(["fmt", "--all", "--check"]))?;
-    package::package_all(ws, false)?;
+    package::package_all(ws, false, &[])?;
     let python = venv(ws)?;
     run_cmd(
         ws,
@@ -166,7 +172,7 @@ fn test(ws: &Workspace) -> Result<()> {
 }
 
 fn demo(ws: &Workspace) -> Result<()> {
-    package::package_all(ws, false)?;
+    package::package_all(ws, false, &[])?;
     run_cmd(
         ws,
         Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),

@@ -114,8 +114,16 @@ fn model_identifier(xml: &str) -> Result<String> {
         .context("no CoSimulation/@modelIdentifier")
 }
 
-pub fn package_all(ws: &Workspace, bless: bool) -> Result<Vec<PathBuf>> {
-    let crates = fmu_crates(ws)?;
+/// Build and package every FMU crate, or only the packages named in `only` (for working on
+/// one FMU while another crate under `fmus/` does not build).
+pub fn package_all(ws: &Workspace, bless: bool, only: &[String]) -> Result<Vec<PathBuf>> {
+    let mut crates = fmu_crates(ws)?;
+    if !only.is_empty() {
+        if let Some(unknown) = only.iter().find(|o| !crates.iter().any(|c| &c.package == *o)) {
+            bail!("--only {unknown}: no FMU crate (cdylib under fmus/) has that package name");
+        }
+        crates.retain(|c| only.contains(&c.package));
+    }
     if crates.is_empty() {
         bail!("no FMU crates (cdylib targets) under fmus/");
     }
