@@ -5,7 +5,7 @@
 
 Both record every output variable at every step to a CSV file, so both do the same work:
 instantiate, initialize, N doSteps, N result rows. Prints the best-of-`repeat` wall times and
-their ratio. Run it after `cargo xtask fmus` and `cargo build --release -p exocosim`.
+their ratio. Run it after `cargo xtask fmus` and `cargo build --release -p exocosim-cli`.
 """
 
 import argparse

@@ -21,6 +21,8 @@ fn execution(n: usize, algorithm: Algorithm, profile: bool) -> (tempfile::TempDi
     let cfg = ExecutionConfig {
         step_size: Some(1e-3),
         stop_time: Some(1e9),
+        // Stepped by hand for as long as criterion wants: no step limit.
+        max_steps: u64::MAX,
         algorithm,
         profile,
         ..ExecutionConfig::default()

@@ -16,7 +16,7 @@ use std::fmt;
 use crate::model_description::ModelDescription;
 use crate::system::System;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Algorithm {
     /// Sequential, in dependency order; each component sees the freshest outputs.
     #[default]

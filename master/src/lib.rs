@@ -8,11 +8,12 @@ pub mod import;
 pub mod instance;
 pub mod model_description;
 
-// system layer (SSP, algorithms, execution, observers, CLI)
+// system layer (SSP, algorithms, execution, observers, inspection)
 pub mod algorithm;
-pub mod cli;
 pub mod execution;
+pub mod inspect;
 pub mod observer;
+pub mod proxy;
 pub mod realtime;
 pub mod scenario;
 pub mod ssp;

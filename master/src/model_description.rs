@@ -7,12 +7,10 @@
 
 use serde::Serialize;
 
-/// Which FMI standard a model description (and so the binary) follows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-pub enum FmiVersion {
-    Fmi2,
-    Fmi3,
-}
+// The FMI vocabulary (which standard; causality, variability, initial) is shared with the
+// exporter `fmu-export`, so the words an FMU is written with and read with are one
+// definition (crate `fmi-schema`, with their XML spellings and `FromStr`).
+pub use fmi_schema::{Causality, FmiVersion, Initial, Variability};
 
 /// The exact type a variable is declared with in its modelDescription.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -64,33 +62,6 @@ impl DeclaredType {
             Binary | Clock => ValueKind::Other,
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-    StructuralParameter,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
 }
 
 /// A start value as written in the XML (already parsed to the variable's kind).

@@ -7,10 +7,10 @@
 //!
 //! ```yaml
 //! events:
-//!   - time: 0.5                # simulation time [s]
-//!     variable: motor.tau_cmd  # component.variable
-//!     action: override         # override | bias | reset | set
-//!     value: 2.0               # not used by reset
+//!   - time: 0.5                        # simulation time [s]
+//!     variable: motor.current_command  # component.variable (a Motor FMU input) [A]
+//!     action: override                 # override | bias | reset | set
+//!     value: 2.0                       # not used by reset
 //! ```
 //!
 //! * `override` replaces the variable's value from `time` on: for an input, the value the
@@ -119,7 +119,7 @@ impl Scenario {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
     /// Straight line between neighbouring rows.
     #[default]
@@ -154,8 +154,8 @@ impl InputTable {
         let mut times = Vec::new();
         let mut values = vec![Vec::new(); columns.len()];
         for (row, rec) in r.records().enumerate() {
-            let rec = rec.map_err(|e| file_err(path, e.to_string()))?;
             let line = row + 2;
+            let rec = rec.map_err(|e| file_err(path, format!("line {line}: {e}")))?;
             let parse = |i: usize| -> Result<f64, ScenarioError> {
                 let s = rec.get(i).unwrap_or("");
                 match s {
@@ -167,10 +167,23 @@ impl InputTable {
                 }
             };
             let t = parse(0)?;
-            if times.last().is_some_and(|&p| t <= p) {
+            // NaN compares false with everything, so it must be refused on its own: a NaN
+            // time would make every later row "increase" and break the interpolation.
+            if !t.is_finite() {
                 return Err(file_err(
                     path,
-                    format!("line {line}: time {t} does not increase"),
+                    format!("line {line}: time {t} is not a finite number"),
+                ));
+            }
+            if let Some(&p) = times.last()
+                && t <= p
+            {
+                return Err(file_err(
+                    path,
+                    format!(
+                        "line {line}: time {t} does not increase (the previous row has {p}); \
+                         times must be strictly increasing"
+                    ),
                 ));
             }
             times.push(t);
@@ -223,6 +236,31 @@ impl InputTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn load_text(text: &str) -> Result<InputTable, ScenarioError> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("signals.csv");
+        std::fs::write(&path, text).unwrap();
+        InputTable::load(&path)
+    }
+
+    #[test]
+    fn bad_time_rows_are_refused_naming_file_and_line() {
+        for (text, line, what) in [
+            ("time,c.u\n0,1\nnan,2\n1,3\n", 3, "not a finite number"),
+            ("time,c.u\n0,1\nNaN,2\n", 3, "not a finite number"),
+            ("time,c.u\n0,1\n0.5,2\ninf,3\n", 4, "not a finite number"),
+            ("time,c.u\n0,1\n1,2\n0.5,3\n", 4, "does not increase"),
+            ("time,c.u\n0,1\n0,2\n", 3, "does not increase"),
+        ] {
+            let e = load_text(text).unwrap_err().to_string();
+            assert!(e.contains("signals.csv"), "{e}");
+            assert!(e.contains(&format!("line {line}:")), "{text:?}: {e}");
+            assert!(e.contains(what), "{text:?}: {e}");
+        }
+        let ok = load_text("time,c.u\n0,1\n0.5,2\n").unwrap();
+        assert_eq!(ok.times, vec![0.0, 0.5]);
+    }
 
     #[test]
     fn interpolation_holds_outside_the_table_and_rewinds() {

@@ -122,7 +122,7 @@ fn real_fmus_discarding_steps_are_retried_with_restored_state() {
 fn info_and_check_on_a_real_fmu() {
     let fmus = test_fmus();
     let fmu = fmu_path(fmus, FMI2, "Counter");
-    let text = exocosim::cli::info(&fmu, &mut FmuLoader).unwrap();
+    let text = exocosim::inspect::info(&fmu, &mut FmuLoader).unwrap();
     assert!(
         text.contains("component Counter = Counter.fmu (Fmi2"),
         "{text}"
@@ -133,7 +133,7 @@ fn info_and_check_on_a_real_fmu() {
         "{text}"
     );
     let (_d, path) = write_temp_ssd(&coupled_ssd(fmus, 1.0));
-    let report = exocosim::cli::check(&path, Algorithm::GaussSeidel, &mut FmuLoader);
+    let report = exocosim::inspect::check(&path, Algorithm::GaussSeidel, &mut FmuLoader);
     assert!(report.errors.is_empty(), "{:?}", report.errors);
     assert!(
         report.summary.contains("2 components, 2 connections"),

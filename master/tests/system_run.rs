@@ -1,14 +1,13 @@
-//! Scenarios, input signals, result files (CSV/MCAP round trips, truncated MCAP) and the
-//! command line.
+//! Scenarios, input signals and result files (CSV/MCAP round trips, truncated MCAP); the
+//! command line is tested in the `exocosim-cli` crate.
 
 use std::collections::HashMap;
-use std::path::Path;
-use std::process::Command as Process;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use clap::Parser;
-use exocosim::cli::{self, Cli};
-use exocosim::execution::{Execution, ExecutionConfig};
+use exocosim::algorithm::Algorithm;
+use exocosim::execution::{ExecError, Execution, ExecutionConfig};
 use exocosim::observer::{CsvObserver, Layout, McapObserver, MemoryObserver, Observer};
 use exocosim::scenario::{InputTable, Interpolation, Scenario};
 use exocosim::system::mock::{MockLoader, real_parameters, ssd_document, write_temp_ssd};
@@ -400,88 +399,6 @@ fn csv_quotes_column_names_only_when_needed() {
     assert_eq!(text, "time,\"m.der(x, y)\"\n0.0,1e-300\n");
 }
 
-fn cli_run(args: &[&str]) -> anyhow::Result<()> {
-    let cli = Cli::try_parse_from(args).map_err(|e| anyhow::anyhow!("{e}"))?;
-    cli::execute(cli.command, &mut MockLoader::standard())
-}
-
-#[test]
-fn cli_run_with_start_values_scenario_outputs_and_real_time() {
-    let (dir, path) = two_first_order();
-    drop(path);
-    let ssd = dir.path().join("system.ssd");
-    let scen = dir.path().join("s.json");
-    std::fs::write(
-        &scen,
-        r#"{"events": [{"time": 0.02, "variable": "n.u", "action": "override", "value": 7}]}"#,
-    )
-    .unwrap();
-    let csv = dir.path().join("r.csv");
-    let mcap_file = dir.path().join("r.mcap");
-    let start = std::time::Instant::now();
-    cli_run(&[
-        "exocosim",
-        "run",
-        ssd.to_str().unwrap(),
-        "--stop-time",
-        "0.1",
-        "--step-size",
-        "0.01",
-        "--start-value",
-        "a.x0=2",
-        "--algorithm",
-        "jacobi",
-        "--output",
-        csv.to_str().unwrap(),
-        "--output",
-        mcap_file.to_str().unwrap(),
-        "--scenario",
-        scen.to_str().unwrap(),
-        "--real-time",
-        "--quiet",
-        "--log-inputs",
-    ])
-    .unwrap();
-    assert!(
-        start.elapsed() >= Duration::from_millis(95),
-        "paced at real time"
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 12);
-    assert!(
-        lines[1].starts_with("0.0,2.0,"),
-        "x0 from --start-value: {}",
-        lines[1]
-    );
-    assert!(lines[0].contains("n.u"), "{}", lines[0]);
-    assert!(
-        lines[4].ends_with(",7.0") || lines[4].contains(",7.0,"),
-        "{}",
-        lines[4]
-    );
-    assert!(Path::new(&mcap_file).exists());
-
-    let err = cli_run(&[
-        "exocosim",
-        "run",
-        ssd.to_str().unwrap(),
-        "--start-value",
-        "a.y=1",
-    ])
-    .unwrap_err();
-    assert!(err.to_string().contains("only parameters, inputs"), "{err}");
-    let err = cli_run(&[
-        "exocosim",
-        "run",
-        ssd.to_str().unwrap(),
-        "--output",
-        "x.txt",
-    ])
-    .unwrap_err();
-    assert!(err.to_string().contains("unknown result format"), "{err}");
-}
-
 #[test]
 fn real_time_pacing_reports_lateness() {
     let (_d, sys) = counter_system();
@@ -502,28 +419,125 @@ fn real_time_pacing_reports_lateness() {
     assert!(text.contains("real-time factor"), "{text}");
 }
 
-#[test]
-fn binary_exits_non_zero_with_one_line_reason() {
-    let exe = env!("CARGO_BIN_EXE_exocosim");
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let out = Process::new(exe)
-        .arg("check")
-        .arg(data.join("missing_fmu.ssd"))
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let last = stderr.lines().last().unwrap();
-    assert!(last.starts_with("exocosim: error: "), "{stderr}");
-    assert!(last.contains("FMU file not found"), "{stderr}");
+/// `a` (first order, input `u` free) feeds the gain `g` = 1e300: once a scenario sets
+/// `a.u` = 1e300 at t = 0.05, `g.y` overflows.
+fn overflowing_system() -> (tempfile::TempDir, System, std::path::PathBuf) {
+    let body = format!(
+        r#"<ssd:Elements>
+  <ssd:Component name="a" source="first_order.fmu">{}</ssd:Component>
+  <ssd:Component name="g" source="gain.fmu">{}</ssd:Component>
+</ssd:Elements>
+<ssd:Connections>
+  <ssd:Connection startElement="a" startConnector="y" endElement="g" endConnector="u"/>
+</ssd:Connections>"#,
+        real_parameters(&[("k", 1.0), ("tau", 0.01), ("x0", 0.0)]),
+        real_parameters(&[("g", 1e300)]),
+    );
+    let (dir, path) = write_temp_ssd(&ssd_document(&body));
+    let sys = system::load(&path, &mut MockLoader::standard()).unwrap();
+    let scen = dir.path().join("s.json");
+    std::fs::write(
+        &scen,
+        r#"{"events": [{"time": 0.05, "variable": "a.u", "action": "set", "value": 1e300}]}"#,
+    )
+    .unwrap();
+    (dir, sys, scen)
+}
 
-    let out = Process::new(exe)
-        .arg("run")
-        .arg(data.join("nonexistent.ssd"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("nonexistent.ssd"), "{stderr}");
+#[test]
+fn a_non_finite_output_stops_the_run_naming_it_and_keeps_the_rows_before() {
+    // Jacobi passes a.y to g one step later.
+    for (algorithm, at) in [(Algorithm::GaussSeidel, 0.06), (Algorithm::Jacobi, 0.07)] {
+        let (dir, sys, scen) = overflowing_system();
+        let scenario = Scenario::load(&scen).unwrap();
+        let mut c = cfg(0.01, 1.0);
+        c.algorithm = algorithm;
+        let mut exec = Execution::new(sys, c, Some(&scenario), Vec::new()).unwrap();
+        let path = dir.path().join("r.csv");
+        let mut csv = CsvObserver::new(&path);
+        let err = exec.run(&mut [&mut csv]).unwrap_err();
+        assert!(
+            matches!(
+                &err,
+                ExecError::NonFinite { component, variable, time, .. }
+                    if component == "g" && variable == "y" && (time - at).abs() < 1e-12
+            ),
+            "{algorithm}: {err}"
+        );
+        assert!(err.to_string().contains("'g' returned y = inf"), "{err}");
+        // The rows up to the last good step are written, and the file closed.
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "time,a.y,g.y", "{algorithm}");
+        let last: f64 = lines
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((last - (at - 0.01)).abs() < 1e-9, "{algorithm}: {text}");
+        assert_eq!(
+            lines.len(),
+            1 + ((at - 0.01) / 0.01_f64).round() as usize + 1,
+            "{text}"
+        );
+    }
+}
+
+#[test]
+fn a_stop_flag_ends_the_run_after_the_current_step_with_the_files_closed() {
+    let (dir, sys) = counter_system();
+    let mut c = cfg(1e-3, 1.0);
+    c.output_interval = Some(0.1);
+    let mut exec = Execution::new(sys, c, None, Vec::new()).unwrap();
+    // Raised (as a signal handler would) from the first progress callback, at step 256.
+    let flag = Arc::new(AtomicBool::new(false));
+    exec.set_stop_flag(Arc::clone(&flag));
+    exec.on_progress(Box::new(move |_| flag.store(true, Ordering::Relaxed)));
+    let path = dir.path().join("r.mcap");
+    let mut mcap = McapObserver::new(&path);
+    let err = exec.run(&mut [&mut mcap]).unwrap_err();
+    assert!(
+        matches!(err, ExecError::Interrupted { steps: 256, time } if (time - 0.256).abs() < 1e-12),
+        "{err}"
+    );
+    // Rows at 0, 0.1, 0.2 and at the step the run stopped at; the MCAP is complete (it has
+    // its summary section with the statistics).
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let stats = summary.stats.expect("statistics");
+    assert_eq!(stats.message_count, 4, "{stats:?}");
+}
+
+#[test]
+fn initialization_that_does_not_converge_names_what_still_changes() {
+    // g1.u = g2.y + 1, g2.u = g1.y, both gains 2: the fixed point runs away.
+    let body = format!(
+        r#"<ssd:Elements>
+  <ssd:Component name="g1" source="gain.fmu">{p}</ssd:Component>
+  <ssd:Component name="g2" source="gain.fmu">{p}</ssd:Component>
+</ssd:Elements>
+<ssd:Connections>
+  <ssd:Connection startElement="g1" startConnector="y" endElement="g2" endConnector="u"/>
+  <ssd:Connection startElement="g2" startConnector="y" endElement="g1" endConnector="u">
+    <ssc:LinearTransformation factor="1" offset="1"/>
+  </ssd:Connection>
+</ssd:Connections>"#,
+        p = real_parameters(&[("g", 2.0)]),
+    );
+    let (_dir, path) = write_temp_ssd(&ssd_document(&body));
+    let sys = system::load(&path, &mut MockLoader::standard()).unwrap();
+    let mut c = cfg(0.01, 0.1);
+    c.algorithm = Algorithm::Jacobi;
+    c.init_max_iterations = 5;
+    let mut exec = Execution::new(sys, c, None, Vec::new()).unwrap();
+    let err = exec.initialize().unwrap_err().to_string();
+    assert!(err.contains("did not converge after 5 iterations"), "{err}");
+    assert!(err.contains("(components: g1, g2)"), "{err}");
+    assert!(err.contains("g2.y -> g1.u"), "{err}");
+    assert!(err.contains("g1.y -> g2.u"), "{err}");
 }

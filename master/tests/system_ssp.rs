@@ -5,8 +5,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use exocosim::algorithm::Algorithm;
-use exocosim::cli;
 use exocosim::execution::{Execution, ExecutionConfig};
+use exocosim::inspect;
 use exocosim::model_description::UnitDefinition;
 use exocosim::system::mock::{MockKind, MockLoader, MockModel, ssd_document, write_temp_ssd};
 use exocosim::system::{self, FmuLoader, SystemError};
@@ -254,7 +254,7 @@ fn incompatible_units_are_an_error() {
 
 #[test]
 fn check_reports_the_algebraic_loop_with_its_components() {
-    let report = cli::check(
+    let report = inspect::check(
         &data("algebraic_loop.ssd"),
         Algorithm::GaussSeidel,
         &mut MockLoader::standard(),
@@ -265,14 +265,21 @@ fn check_reports_the_algebraic_loop_with_its_components() {
         "{}",
         report.errors[0]
     );
-    let report = cli::check(
+    let report = inspect::check(
         &data("algebraic_loop.ssd"),
         Algorithm::Jacobi,
         &mut MockLoader::standard(),
     );
     assert!(report.errors.is_empty());
-    assert!(report.warnings[0].contains("Jacobi breaks it"));
-    let ok = cli::check(
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.contains("Jacobi breaks it")),
+        "{:?}",
+        report.warnings
+    );
+    let ok = inspect::check(
         &data("../data/unconnected_input_connector.ssd"),
         Algorithm::GaussSeidel,
         &mut MockLoader::standard(),
@@ -494,7 +501,7 @@ fn a_single_fmu_is_a_system_of_one_component() {
 fn info_lists_variables_units_components_and_connections() {
     let (dir, path) = write_temp_ssd(&ssd_document(NESTED));
     std::fs::write(dir.path().join("params.ssv"), PARAMS_SSV).unwrap();
-    let text = cli::info(&path, &mut unit_loader()).unwrap();
+    let text = inspect::info(&path, &mut unit_loader()).unwrap();
     assert!(text.contains("component leg.knee = deg_gain.fmu"), "{text}");
     assert!(
         text.lines()

@@ -38,15 +38,15 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="motor_angle" valueReference="1" description="Wave generator (motor shaft) angle" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="motor_speed" valueReference="2" description="Wave generator (motor shaft) speed" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="output_torque" valueReference="3" description="Torque the spring exerts on the output flange; positive opposes positive rotation" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="output_angle" valueReference="10" description="Output flange angle = motor angle / N" causality="output" variability="continuous">

@@ -44,15 +44,15 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="q1" valueReference="1" description="Joint angle 1 (theta1)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="q2" valueReference="2" description="Joint angle 2 (theta2)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="q3" valueReference="3" description="Joint angle 3 (theta3); unused on 2-dof chains" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="x" valueReference="10" description="End-effector position x in the base frame" causality="output" variability="continuous">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Load" guid="{exocosim-Load-0.1.0-1}" description="SEA bench load: wall (rigid or on a compliant fixture), 3 kg pendulum on a 0.6 m rod, free, constant resistive torque" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Load" guid="{exocosim-Load-0.1.0-2}" description="SEA bench load: wall (rigid or on a compliant fixture), 3 kg pendulum on a 0.6 m rod, free, constant resistive torque" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Load" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -77,7 +77,7 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="torque" valueReference="1" description="Spring torque on the load (positive drives it forward)" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="angle" valueReference="10" description="Load-side angle (0: rod hanging straight down)" causality="output" variability="continuous">

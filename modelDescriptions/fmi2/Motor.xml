@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Motor" guid="{exocosim-Motor-0.1.0-1}" description="Maxon flat BLDC (EC 45 / EC 90 flat) driven in current mode by an ESCON 70/10" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Motor" guid="{exocosim-Motor-0.1.0-2}" description="Maxon flat BLDC (EC 45 / EC 90 flat) driven in current mode by an ESCON 70/10" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Motor" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -78,11 +78,11 @@
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="current_command" valueReference="1" description="Current command to the drive (ESCON in current mode)" causality="input" variability="continuous">
-      <Real unit="A" start="0.0"/>
+      <Real unit="A" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="load_torque" valueReference="2" description="Torque the gear exerts on the shaft; positive opposes positive rotation" causality="input" variability="continuous">
-      <Real unit="N.m" start="0.0"/>
+      <Real unit="N.m" min="-1000.0" max="1000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="angle" valueReference="10" description="Shaft angle (unwrapped)" causality="output" variability="continuous">

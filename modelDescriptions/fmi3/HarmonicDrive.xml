@@ -33,9 +33,9 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="motor_angle" valueReference="1" description="Wave generator (motor shaft) angle" causality="input" variability="continuous" unit="rad" start="0.0"/>
-    <Float64 name="motor_speed" valueReference="2" description="Wave generator (motor shaft) speed" causality="input" variability="continuous" unit="rad/s" start="0.0"/>
-    <Float64 name="output_torque" valueReference="3" description="Torque the spring exerts on the output flange; positive opposes positive rotation" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="motor_angle" valueReference="1" description="Wave generator (motor shaft) angle" causality="input" variability="continuous" unit="rad" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <Float64 name="motor_speed" valueReference="2" description="Wave generator (motor shaft) speed" causality="input" variability="continuous" unit="rad/s" min="-10000.0" max="10000.0" start="0.0"/>
+    <Float64 name="output_torque" valueReference="3" description="Torque the spring exerts on the output flange; positive opposes positive rotation" causality="input" variability="continuous" unit="N.m" min="-10000.0" max="10000.0" start="0.0"/>
     <Float64 name="output_angle" valueReference="10" description="Output flange angle = motor angle / N" causality="output" variability="continuous" unit="rad"/>
     <Float64 name="output_speed" valueReference="11" description="Output flange speed = motor speed / N" causality="output" variability="continuous" unit="rad/s"/>
     <Float64 name="shaft_torque" valueReference="12" description="Load torque reflected onto the motor shaft, losses included" causality="output" variability="continuous" unit="N.m"/>

@@ -37,9 +37,9 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="q1" valueReference="1" description="Joint angle 1 (theta1)" causality="input" variability="continuous" unit="rad" start="0.0"/>
-    <Float64 name="q2" valueReference="2" description="Joint angle 2 (theta2)" causality="input" variability="continuous" unit="rad" start="0.0"/>
-    <Float64 name="q3" valueReference="3" description="Joint angle 3 (theta3); unused on 2-dof chains" causality="input" variability="continuous" unit="rad" start="0.0"/>
+    <Float64 name="q1" valueReference="1" description="Joint angle 1 (theta1)" causality="input" variability="continuous" unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
+    <Float64 name="q2" valueReference="2" description="Joint angle 2 (theta2)" causality="input" variability="continuous" unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
+    <Float64 name="q3" valueReference="3" description="Joint angle 3 (theta3); unused on 2-dof chains" causality="input" variability="continuous" unit="rad" min="-1000.0" max="1000.0" start="0.0"/>
     <Float64 name="x" valueReference="10" description="End-effector position x in the base frame" causality="output" variability="continuous" unit="m"/>
     <Float64 name="y" valueReference="11" description="End-effector position y in the base frame" causality="output" variability="continuous" unit="m"/>
     <Float64 name="z" valueReference="12" description="End-effector position z in the base frame" causality="output" variability="continuous" unit="m"/>

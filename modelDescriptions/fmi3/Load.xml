@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Load" instantiationToken="{exocosim-Load-0.1.0-1}" description="SEA bench load: wall (rigid or on a compliant fixture), 3 kg pendulum on a 0.6 m rod, free, constant resistive torque" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="Load" instantiationToken="{exocosim-Load-0.1.0-2}" description="SEA bench load: wall (rigid or on a compliant fixture), 3 kg pendulum on a 0.6 m rod, free, constant resistive torque" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="Load" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -68,7 +68,7 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="torque" valueReference="1" description="Spring torque on the load (positive drives it forward)" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="torque" valueReference="1" description="Spring torque on the load (positive drives it forward)" causality="input" variability="continuous" unit="N.m" min="-10000.0" max="10000.0" start="0.0"/>
     <Float64 name="angle" valueReference="10" description="Load-side angle (0: rod hanging straight down)" causality="output" variability="continuous" unit="rad"/>
     <Float64 name="speed" valueReference="11" description="Load-side speed" causality="output" variability="continuous" unit="rad/s"/>
     <Float64 name="acceleration" valueReference="12" description="Load-side acceleration" causality="output" variability="continuous" unit="rad/s2"/>

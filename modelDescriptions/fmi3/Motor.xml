@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Motor" instantiationToken="{exocosim-Motor-0.1.0-1}" description="Maxon flat BLDC (EC 45 / EC 90 flat) driven in current mode by an ESCON 70/10" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="Motor" instantiationToken="{exocosim-Motor-0.1.0-2}" description="Maxon flat BLDC (EC 45 / EC 90 flat) driven in current mode by an ESCON 70/10" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="Motor" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -71,8 +71,8 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="current_command" valueReference="1" description="Current command to the drive (ESCON in current mode)" causality="input" variability="continuous" unit="A" start="0.0"/>
-    <Float64 name="load_torque" valueReference="2" description="Torque the gear exerts on the shaft; positive opposes positive rotation" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="current_command" valueReference="1" description="Current command to the drive (ESCON in current mode)" causality="input" variability="continuous" unit="A" min="-1000.0" max="1000.0" start="0.0"/>
+    <Float64 name="load_torque" valueReference="2" description="Torque the gear exerts on the shaft; positive opposes positive rotation" causality="input" variability="continuous" unit="N.m" min="-1000.0" max="1000.0" start="0.0"/>
     <Float64 name="angle" valueReference="10" description="Shaft angle (unwrapped)" causality="output" variability="continuous" unit="rad"/>
     <Float64 name="speed" valueReference="11" description="Shaft speed" causality="output" variability="continuous" unit="rad/s"/>
     <Float64 name="torque" valueReference="12" description="Electromagnetic torque k_t*i" causality="output" variability="continuous" unit="N.m"/>

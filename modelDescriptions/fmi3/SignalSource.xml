@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="SignalSource" instantiationToken="{exocosim-SignalSource-0.1.0-1}" description="Bench stimulus: constant, step, sine, linear/logarithmic (bidirectional) chirp, slope-limited ramped steps, CSV table" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="SignalSource" instantiationToken="{exocosim-SignalSource-0.1.0-2}" description="Bench stimulus: constant, step, sine, linear/logarithmic (bidirectional) chirp, slope-limited ramped steps, CSV table" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="SignalSource" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="s">

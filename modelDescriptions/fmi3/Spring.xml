@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Spring" instantiationToken="{exocosim-Spring-0.1.0-1}" description="SEA torsional compliant element (STA, SPT2P, SPT1P, FSJ45A01-04) with AksIM-2 encoder-pair torque sensing" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="Spring" instantiationToken="{exocosim-Spring-0.1.0-2}" description="SEA torsional compliant element (STA, SPT2P, SPT1P, FSJ45A01-04) with AksIM-2 encoder-pair torque sensing" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="Spring" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -54,10 +54,10 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="gear_angle" valueReference="1" description="Gear output (spring input side) angle" causality="input" variability="continuous" unit="rad" start="0.0"/>
-    <Float64 name="gear_speed" valueReference="2" description="Gear output speed" causality="input" variability="continuous" unit="rad/s" start="0.0"/>
-    <Float64 name="load_angle" valueReference="3" description="Load-side angle" causality="input" variability="continuous" unit="rad" start="0.0"/>
-    <Float64 name="load_speed" valueReference="4" description="Load-side speed" causality="input" variability="continuous" unit="rad/s" start="0.0"/>
+    <Float64 name="gear_angle" valueReference="1" description="Gear output (spring input side) angle" causality="input" variability="continuous" unit="rad" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <Float64 name="gear_speed" valueReference="2" description="Gear output speed" causality="input" variability="continuous" unit="rad/s" min="-10000.0" max="10000.0" start="0.0"/>
+    <Float64 name="load_angle" valueReference="3" description="Load-side angle" causality="input" variability="continuous" unit="rad" min="-1000000000.0" max="1000000000.0" start="0.0"/>
+    <Float64 name="load_speed" valueReference="4" description="Load-side speed" causality="input" variability="continuous" unit="rad/s" min="-10000.0" max="10000.0" start="0.0"/>
     <Float64 name="torque" valueReference="10" description="Physical spring torque K*delta + c*delta_rate + hysteresis (acts against the gear, drives the load)" causality="output" variability="continuous" unit="N.m"/>
     <Float64 name="deflection" valueReference="11" description="True deflection gear_angle - load_angle" causality="output" variability="continuous" unit="rad"/>
     <Float64 name="deflection_rate" valueReference="12" description="Deflection rate" causality="output" variability="continuous" unit="rad/s"/>

@@ -23,7 +23,7 @@ STEP = ROOT / "systems" / "current_step.yaml"
 
 def exocosim(*args, check=True):
     if not EXOCOSIM_BIN.exists():
-        pytest.fail(f"{EXOCOSIM_BIN} is missing: run `cargo build --release -p exocosim`")
+        pytest.fail(f"{EXOCOSIM_BIN} is missing: run `cargo build --release -p exocosim-cli`")
     r = subprocess.run([str(EXOCOSIM_BIN), *map(str, args)], capture_output=True, text=True)
     if check and r.returncode != 0:
         pytest.fail(f"exocosim {' '.join(map(str, args))} failed:\n{r.stderr}")
@@ -127,6 +127,9 @@ def test_a_killed_run_leaves_readable_csv_and_mcap(tmp_path):
     time.sleep(3.0)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    # A run writes into <name>.partial.<ext> and renames on success: a killed run leaves
+    # the partial files (test_results.py recovers the MCAP one).
+    csv_out, mcap_out = tmp_path / "run.partial.csv", tmp_path / "run.partial.mcap"
     names, rows = read_rows(csv_out)
     assert len(rows) > 500, len(rows)
     assert all(len(r) == len(names) for r in rows), "a partial row was left"
@@ -168,3 +171,52 @@ def test_drivetrain_on_the_wall_behaves_like_the_bench(tmp_path):
     assert 0.005 < rise < 0.2, rise
     assert np.max(torque) < 1.01 * stall
     assert abs(torque[-1]) < 0.01 * stall, torque[-1]
+
+
+def _result(tmp_path, stem, ext):
+    """The finished result file, or the partial one a failed run keeps beside it."""
+    for name in (f"{stem}.{ext}", f"{stem}.partial.{ext}"):
+        if (tmp_path / name).exists():
+            return tmp_path / name
+    pytest.fail(f"no {stem}.{ext} result in {sorted(p.name for p in tmp_path.iterdir())}")
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_ends_the_run_after_its_step_with_closed_files(tmp_path, sig, code):
+    """SIGINT/SIGTERM: the run finishes its macro step, closes CSV and MCAP (the MCAP with
+    its summary, so the indexed reader reads it) and exits with 128 + the signal."""
+    csv_out, mcap_out = tmp_path / "run.csv", tmp_path / "run.mcap"
+    proc = subprocess.Popen([str(EXOCOSIM_BIN), "run", str(SEA_WALL), "--step-size", "1e-3",
+                             "--stop-time", "60", "--real-time", "-o", str(csv_out), "-o", str(mcap_out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    proc.send_signal(sig)
+    _, stderr = proc.communicate(timeout=30)
+    assert proc.returncode == code, stderr
+    last = stderr.strip().splitlines()[-1]
+    assert last.startswith("exocosim: error: interrupted at t = "), stderr
+    names, rows = read_rows(_result(tmp_path, "run", "csv"))
+    assert len(rows) > 500 and all(len(r) == len(names) for r in rows), len(rows)
+    with open(_result(tmp_path, "run", "mcap"), "rb") as f:
+        reader = make_reader(f)
+        assert reader.get_summary() is not None, "the MCAP was not closed"
+        messages = sum(1 for _ in reader.iter_messages())
+    # One message per component per row; the CSV's last row is the step the run ended at.
+    assert messages >= len(rows), (messages, len(rows))
+    assert float(rows[-1][0]) == pytest.approx(float(last.split("t = ")[1].split()[0]))
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--stop-time", "inf"], "stop time inf (given) is not finite"),
+    (["--step-size", "1e-300"], "more than the limit of 1000000000"),
+    (["--stop-time", "100", "--step-size", "1e-3", "--max-steps", "1000"], "takes 1e5 macro steps"),
+])
+def test_absurd_times_are_refused_before_the_run(args, says):
+    r = exocosim("run", SEA_WALL, *args, check=False)
+    assert r.returncode == 1, r.stderr
+    assert says in r.stderr, r.stderr
+
+
+def test_a_run_says_how_many_steps_it_takes():
+    r = exocosim("run", SEA_WALL, "--stop-time", "0.05", "--step-size", "1e-3")
+    assert "running 50 macro steps of 0.001 s" in r.stderr, r.stderr

@@ -298,3 +298,90 @@ def test_kinematics_feeds_anfis_ik_on_the_test_bench():
         kin.step(t, h)
     # anfis (bench network) ~1e-6 rad, analytic exact, open-loop differential drifts slowly.
     assert worst[1] < 1e-5 and worst[2] < 1e-9 and worst[3] < 1e-3, worst
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("preset", [1, 2])
+def test_motor_terminal_voltage_and_speed_respect_the_supply(version, preset):
+    # Issue 10 §2: a 30 A command used to reach 30.1 V on the 24 V supply and the EC45
+    # free run 5818 rpm, above V/k_e = 5664 rpm.
+    fmu = str(fmu_path(version, "Motor"))
+    md = read_model_description(fmu)
+    start = {v.name: v.start for v in md.modelVariables}
+    supply = float(start["supply_voltage"])
+    signals = np.array([(0.0, 30.0, 0.0), (1.5, 30.0, 0.0)],
+                       dtype=[("time", float), ("current_command", float), ("load_torque", float)])
+    result = simulate_fmu(fmu, fmi_type="CoSimulation", step_size=1e-3, stop_time=1.5,
+                          input=signals, start_values={"preset": preset},
+                          output=["terminal_voltage", "speed", "current", "back_emf_constant"])
+    v_max = np.max(np.abs(result["terminal_voltage"]))
+    w_max = np.max(np.abs(result["speed"]))
+    k_e = result["back_emf_constant"][-1]
+    assert v_max <= supply, v_max
+    assert v_max > 0.999 * supply, "the free run ends on the supply"
+    assert w_max < supply / k_e, (w_max * 30 / math.pi, supply / k_e * 30 / math.pi)
+    # Under load the speed stays lower still; reversing, the voltage stays within -supply.
+    signals = np.array([(0.0, -30.0, -0.2), (1.0, -30.0, -0.2)],
+                       dtype=[("time", float), ("current_command", float), ("load_torque", float)])
+    result = simulate_fmu(fmu, fmi_type="CoSimulation", step_size=1e-3, stop_time=1.0,
+                          input=signals, start_values={"preset": preset},
+                          output=["terminal_voltage", "speed"])
+    assert np.min(result["terminal_voltage"]) >= -supply
+    assert np.max(np.abs(result["speed"])) < supply / k_e
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_extreme_inputs_are_refused_naming_the_declared_range(version):
+    # Issue 12: load_torque = 1e300 gave inf energies with status OK.
+    for model, name, value in [("Motor", "load_torque", 1e300), ("Motor", "load_torque", -1e300),
+                               ("Motor", "current_command", 1.7e308),
+                               ("Spring", "gear_angle", 1e300), ("Spring", "load_speed", -1e300)]:
+        host = Host(version, model)
+        host.init()
+        with pytest.raises(FMICallException):
+            host.set_real(name, value)
+        msg = host.last_message()
+        assert f"`{name}`" in msg and "is outside its allowed range" in msg, msg
+        host.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_huge_communication_step_is_an_error_not_a_hang(version):
+    # Issue 12: doStep(h = 1e6 s) ran 1e10 internal steps.
+    host = Host(version, "Motor")
+    host.init()
+    host.set_real("current_command", 1.0)
+    with pytest.raises(FMICallException):
+        host.step(0.0, 1e6)
+    msg = host.last_message()
+    assert "internal steps" in msg and "1e6" in msg, msg
+    host.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_no_single_bit_flip_of_a_serialized_motor_state_is_accepted(version):
+    # Issue 12: 252-296 of 300 flips were accepted, one of them hung the next step.
+    host = Host(version, "Motor")
+    host.init()
+    host.set_real("current_command", 3.0)
+    for k in range(20):
+        host.step(k * 1e-3, 1e-3)
+    if version == "fmi2":
+        blob = bytes(host.fmu.serializeFMUstate(host.fmu.getFMUstate()))
+        deserialize = host.fmu.deSerializeFMUstate
+    else:
+        blob = bytes(host.fmu.serializeFMUState(host.fmu.getFMUState()))
+        deserialize = host.fmu.deserializeFMUState
+    deserialize(blob)  # the untouched state is accepted
+    accepted = []
+    for i in range(len(blob)):
+        for bit in range(8):
+            bad = bytearray(blob)
+            bad[i] ^= 1 << bit
+            try:
+                deserialize(bytes(bad))
+                accepted.append((i, bit))
+            except FMICallException:
+                pass
+    assert accepted == [], f"{len(accepted)} of {8 * len(blob)} flips accepted"
+    assert "checksum" in host.last_message() or "FMU state" in host.last_message()

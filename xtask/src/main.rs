@@ -8,6 +8,7 @@
 //!   test --workspace --release`, and the pytest suite in `tests/python`.
 //! - `demo`: package the FMUs, then run the default closed-loop system with `exocosim`.
 
+mod exercise;
 mod package;
 
 use anyhow::{Context, Result, bail};
@@ -36,11 +37,13 @@ fn run() -> Result<()> {
         }
         Some("test") => test(&ws)?,
         Some("demo") => demo(&ws)?,
+        Some("exercise") => exercise::exercise(&ws)?,
         _ => bail!(
-            "usage: cargo xtask fmus [--bless] [--only pkg,pkg] | test | demo\n\
+            "usage: cargo xtask fmus [--bless] [--only pkg,pkg] | test | demo | exercise\n\
              fmus  build and package every FMU (or only the named packages) into target/fmus/{{fmi2,fmi3}}/\n\
              test  run every test (Rust and Python), as CI does\n\
-             demo  package the FMUs and run the default system"
+             demo  package the FMUs and run the default system\n\
+             exercise  run the 3-dof viscous-elastic abduction exercise with pushes; CSV, MCAP, plots, summary"
         ),
     }
     Ok(())
@@ -154,7 +157,16 @@ fn test(ws: &Workspace) -> Result<()> {
     )?;
     run_cmd(
         ws,
-        Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),
+        // The CLI, the bench twin the gateway tests talk to, and the FMU host of `--isolate`.
+        Command::new(cargo()).args([
+            "build",
+            "--release",
+            "-p",
+            "exocosim-cli",
+            "-p",
+            "hw-gateway",
+            "--bins",
+        ]),
     )?;
     run_cmd(
         ws,
@@ -175,7 +187,7 @@ fn demo(ws: &Workspace) -> Result<()> {
     package::package_all(ws, false, &[])?;
     run_cmd(
         ws,
-        Command::new(cargo()).args(["build", "--release", "-p", "exocosim"]),
+        Command::new(cargo()).args(["build", "--release", "-p", "exocosim-cli"]),
     )?;
     // The thesis's first experiment: EC45 + SPT1P on the wall, 120 s chirp at 1 ms.
     let out = ws.target.join("demo");

@@ -119,7 +119,10 @@ fn model_identifier(xml: &str) -> Result<String> {
 pub fn package_all(ws: &Workspace, bless: bool, only: &[String]) -> Result<Vec<PathBuf>> {
     let mut crates = fmu_crates(ws)?;
     if !only.is_empty() {
-        if let Some(unknown) = only.iter().find(|o| !crates.iter().any(|c| &c.package == *o)) {
+        if let Some(unknown) = only
+            .iter()
+            .find(|o| !crates.iter().any(|c| &c.package == *o))
+        {
             bail!("--only {unknown}: no FMU crate (cdylib under fmus/) has that package name");
         }
         crates.retain(|c| only.contains(&c.package));

@@ -34,7 +34,7 @@ pub const BLOCK: usize = 128;
 pub const MAX_INPUTS: usize = 16;
 
 /// Shape of the membership functions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MfKind {
     /// Generalised bell `1 / (1 + |(u − c)/a|^{2b})` (MATLAB `gbellmf`, the thesis's choice).
@@ -42,6 +42,8 @@ pub enum MfKind {
     /// Gaussian `exp(−(u − c)² / (2a²))`; `b` unused.
     Gaussian,
 }
+
+crate::names::named_enum!(MfKind, "membership-function kind", { Bell => "bell", Gaussian => "gaussian" });
 
 /// Parameters of one membership function, in normalised input units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -170,9 +170,14 @@ impl Chain {
         }
     }
 
-    /// Walks the chain once, returning the end-effector transform and, optionally, every joint
-    /// axis (used by the Jacobian so that forward kinematics and Jacobian cannot disagree).
-    fn walk(&self, q: &[f64], mut axes: Option<&mut Vec<JointAxis>>) -> Isometry3<f64> {
+    /// Walks the chain once, returning the end-effector transform and calling `on_joint` with
+    /// the index, origin and axis (base frame) of every revolute joint, so that forward
+    /// kinematics and Jacobian cannot disagree.
+    fn walk(
+        &self,
+        q: &[f64],
+        mut on_joint: impl FnMut(usize, Point3<f64>, Vector3<f64>),
+    ) -> Isometry3<f64> {
         assert_eq!(
             q.len(),
             self.dof(),
@@ -182,19 +187,19 @@ impl Chain {
             q.len()
         );
         let mut t = self.base;
-        let mut qi = q.iter();
+        let mut qi = q.iter().enumerate();
         for link in &self.links {
             let (pre, post) = self.split(link);
             t *= pre;
             let angle = match link.joint {
                 Some(_) => {
-                    if let Some(list) = axes.as_deref_mut() {
-                        list.push(JointAxis {
-                            origin: Point3::from(t.translation.vector),
-                            z: t.rotation * Vector3::z(),
-                        });
-                    }
-                    link.theta + qi.next().copied().unwrap_or_default()
+                    let (i, v) = qi.next().map_or((0, 0.0), |(i, v)| (i, *v));
+                    on_joint(
+                        i,
+                        Point3::from(t.translation.vector),
+                        t.rotation * Vector3::z(),
+                    );
+                    link.theta + v
                 }
                 None => link.theta,
             };
@@ -203,9 +208,24 @@ impl Chain {
         t * self.tool
     }
 
+    /// Forward kinematics that also writes every joint's origin and axis (base frame) into
+    /// `origins` and `axes` (length ≥ [`Chain::dof`]), without allocating: the ingredients of
+    /// the geometric Jacobian for iterative solvers that run once per control step.
+    pub fn fk_with_axes(
+        &self,
+        q: &[f64],
+        origins: &mut [Vector3<f64>],
+        axes: &mut [Vector3<f64>],
+    ) -> Isometry3<f64> {
+        self.walk(q, |i, o, z| {
+            origins[i] = o.coords;
+            axes[i] = z;
+        })
+    }
+
     /// Forward kinematics: end-effector pose in the base frame as a rigid transform.
     pub fn fk(&self, q: &[f64]) -> Isometry3<f64> {
-        self.walk(q, None)
+        self.walk(q, |_, _, _| {})
     }
 
     /// Forward kinematics as a 4×4 homogeneous matrix.
@@ -227,7 +247,10 @@ impl Chain {
     /// rows 3–5 angular velocity; column `i` is `[z_i × (p_e − p_i); z_i]` (§2.1.2).
     pub fn jacobian(&self, q: &[f64]) -> Matrix6xX<f64> {
         let mut axes = Vec::with_capacity(self.dof());
-        let pe = self.walk(q, Some(&mut axes)).translation.vector;
+        let pe = self
+            .walk(q, |_, origin, z| axes.push(JointAxis { origin, z }))
+            .translation
+            .vector;
         let mut j = Matrix6xX::zeros(axes.len());
         for (i, ax) in axes.iter().enumerate() {
             let lin = ax.z.cross(&(pe - ax.origin.coords));

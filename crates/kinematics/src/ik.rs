@@ -1,11 +1,13 @@
 //! Inverse kinematics: the analytic semi-recursive solution of the 2-dof chain and the
-//! differential (Jacobian pseudo-inverse) solution of §2.6.5, plus the ANFIS evaluator.
+//! differential (Jacobian pseudo-inverse) solution of §2.6.5, plus the ANFIS evaluator, alone
+//! or as the seed of the Levenberg–Marquardt refinement of [`crate::refine`].
 
 use anyhow::bail;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
 use crate::anfis::{IkNetworks, Scratch};
 use crate::chain::{Chain, Convention, Limits};
+use crate::refine::{Outcome, Refinement, Target};
 
 /// Geometry of the 2-dof scapular chain: `x = a2·c2·c1 − d2·s1`, `y = a2·c2·s1 + d2·c1`,
 /// `z = a2·s2 + d1` (§2.6.1).
@@ -266,16 +268,19 @@ impl Differential {
 }
 
 /// Evaluates trained per-joint networks as inverse kinematics: pose in, joint angles out,
-/// clamped to the joint limits as the real-time model's saturation blocks do.
+/// clamped to the joint limits as the real-time model's saturation blocks do; optionally
+/// refined on the forward kinematics ([`AnfisIk::solve_refined_into`]).
 #[derive(Debug, Clone)]
 pub struct AnfisIk {
     nets: IkNetworks,
     scratch: Vec<Scratch>,
     limits: Vec<Limits>,
+    /// Settings of the refinement stage.
+    pub refinement: Refinement,
 }
 
 impl AnfisIk {
-    /// Wraps a network set.
+    /// Wraps a network set, with the default refinement settings.
     pub fn new(nets: IkNetworks) -> Self {
         let scratch = nets.joints.iter().map(|(_, n)| n.scratch()).collect();
         let limits = nets.chain.limits();
@@ -283,6 +288,7 @@ impl AnfisIk {
             nets,
             scratch,
             limits,
+            refinement: Refinement::default(),
         }
     }
 
@@ -305,6 +311,47 @@ impl AnfisIk {
         let mut q = vec![0.0; self.limits.len()];
         self.solve_into(pose, &mut q);
         q
+    }
+
+    /// The network output refined on the forward kinematics (position and end-effector y
+    /// axis of `pose`), continuous with `previous` (the last output along a path; `None` at
+    /// the start). Allocation-free for up to [`crate::refine::MAX_DOF`] joints.
+    pub fn solve_refined_into(
+        &mut self,
+        pose: &Isometry3<f64>,
+        previous: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Outcome {
+        let mut seed = [0.0; crate::refine::MAX_DOF];
+        let n = self.limits.len();
+        self.solve_into(pose, &mut seed[..n]);
+        let target = Target::from_isometry(pose);
+        self.refinement.solve(
+            &self.nets.chain,
+            &self.limits,
+            &target,
+            &seed[..n],
+            previous,
+            out,
+        )
+    }
+
+    /// Solves a whole path, each sample refined from the network output and continuous with
+    /// the previous one (`refined = true`), or the plain network outputs (`false`).
+    pub fn solve_path(&mut self, poses: &[Isometry3<f64>], refined: bool) -> Vec<Vec<f64>> {
+        let n = self.limits.len();
+        let mut out: Vec<Vec<f64>> = Vec::with_capacity(poses.len());
+        for pose in poses {
+            let mut q = vec![0.0; n];
+            if refined {
+                let prev = out.last().map(Vec::as_slice);
+                self.solve_refined_into(pose, prev, &mut q);
+            } else {
+                self.solve_into(pose, &mut q);
+            }
+            out.push(q);
+        }
+        out
     }
 }
 

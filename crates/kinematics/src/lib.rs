@@ -4,11 +4,14 @@
 //!   forward kinematics and the geometric Jacobian;
 //! * [`spec`]: TOML/JSON chain files and the built-in chains of the thesis;
 //! * [`pose`]: ZYX roll–pitch–yaw poses and the ANFIS input representations;
-//! * [`workspace`]: sampled workspaces, CSV/PLY output, bounding box, sphere fit, plots;
+//! * [`workspace`]: sampled workspaces, CSV/PLY output, bounding box, sphere fit (the figures are drawn by the `exocosim` binary);
 //! * [`ik`]: analytic 2-dof, differential (damped pseudo-inverse) and ANFIS inverse kinematics;
+//! * [`refine`]: Levenberg–Marquardt refinement of an IK estimate on the forward kinematics;
 //! * [`anfis`]: Takagi–Sugeno ANFIS with hybrid learning and versioned JSON files;
 //! * [`trajectory`]: test trajectories, training sets and error metrics;
-//! * [`cli`]: clap argument structs and `run_*` functions the `exocosim` binary mounts.
+//! * [`tasks`]: the computations behind `exocosim anfis train/eval` and `workspace` (the
+//!   binary adds argument parsing, printing, progress bars and figures);
+//! * [`names`]: the names of the option enums (`FromStr`/`Display`) for front ends and files.
 //!
 //! Units are SI throughout (m, rad); degrees and millimetres appear only in files and reports.
 
@@ -17,12 +20,13 @@
 
 pub mod anfis;
 pub mod chain;
-pub mod cli;
 pub mod ik;
 pub mod linalg;
-pub mod png;
+pub mod names;
 pub mod pose;
+pub mod refine;
 pub mod spec;
+pub mod tasks;
 pub mod trajectory;
 pub mod workspace;
 
@@ -30,5 +34,6 @@ pub use anfis::{Anfis, IkNetworks, MfKind, TrainOptions};
 pub use chain::{Chain, Convention, Limits, Link};
 pub use ik::{AnfisIk, Branch, Differential, TwoDof};
 pub use pose::{InputRepr, Pose};
+pub use refine::{Outcome, Refinement, Target};
 pub use spec::{Builtin, CHAIN_ITEMS, ChainSpec, load_chain};
 pub use trajectory::{Density, IkErrors, JointTrajectory};

@@ -92,7 +92,7 @@ impl Pose {
 ///
 /// The grid partition makes the rule count `Mf^inputs`, so every representation here has six
 /// inputs at most.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InputRepr {
     /// The thesis's inputs `(x, y, z, φ, θ, ψ)`. Over the 3-dof workspace φ and ψ cover ±180°,
@@ -108,6 +108,8 @@ pub enum InputRepr {
     /// For the 2-dof chains y is `(−s1, c1, 0)`, joint axis 2.
     Continuous,
 }
+
+crate::names::named_enum!(InputRepr, "input representation", { Rpy => "rpy", Continuous => "continuous" });
 
 impl InputRepr {
     /// Number of inputs the representation produces.
@@ -126,6 +128,17 @@ impl InputRepr {
                 let m = r.matrix();
                 [p.x, p.y, p.z, m[(0, 1)], m[(1, 1)], m[(2, 1)]]
             }
+        }
+    }
+
+    /// Moving-average window (samples at 1 kHz) that the raw outputs of networks with these
+    /// inputs need: 900 for the thesis's RPY inputs, whose outputs jump where roll and yaw wrap
+    /// (the thesis's filter, §3.3), 0 for the continuous inputs, whose outputs are smooth and
+    /// which the filter's 0.45 s lag would only spoil (10–100 mm, docs/kinematics.md).
+    pub fn default_moving_average(self) -> usize {
+        match self {
+            InputRepr::Rpy => 900,
+            InputRepr::Continuous => 0,
         }
     }
 

@@ -105,6 +105,64 @@ impl JointTrajectory {
         }
     }
 
+    /// A random smooth path over the *whole* range of every joint of `chain`, reproducible
+    /// from `seed` (ChaCha8): per joint `q = lower + span·(1 − cos u(t))/2` with the phase
+    /// `u(t) = u0 + 2π·f0·t + Σ_{k=1..3} a_k·sin(2π·f_k·t + φ_k)`, f0 ∈ [0.05, 0.2] Hz,
+    /// a_k ∈ [0.2, 1] rad, f_k ∈ [0.02, 0.1] Hz.
+    ///
+    /// Why this form: the cosine map covers the range end to end and lingers near both stops
+    /// (it is the arcsine distribution in time), so the stops and, on the 3-dof chain, the
+    /// near-singular band (θ2 within ≈ 16° of either stop, σ < 0.2) get about 40 % of the
+    /// samples, where a uniformly spread path would give them little; the phase never stands
+    /// still or reverses (|u̇| ≤ 2π·0.5 rad/s), so every joint keeps sweeping its range, at up to
+    /// `span·π/2` rad/s (4.5 rad/s for the 166° of θ2), a fast arm movement.
+    pub fn random_smooth(chain: &Chain, seed: u64, seconds: f64, dt: f64) -> Self {
+        use rand::{Rng, SeedableRng};
+        use std::f64::consts::TAU;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let joints: Vec<_> = chain
+            .limits()
+            .into_iter()
+            .map(|l| {
+                let u0: f64 = rng.random_range(0.0..TAU);
+                let f0: f64 = rng.random_range(0.05..0.2);
+                let terms: Vec<[f64; 3]> = (0..3)
+                    .map(|_| {
+                        [
+                            rng.random_range(0.2..1.0),
+                            rng.random_range(0.02..0.1),
+                            rng.random_range(0.0..TAU),
+                        ]
+                    })
+                    .collect();
+                (l, u0, f0, terms)
+            })
+            .collect();
+        let n = (seconds / dt).round() as usize;
+        let q = (0..=n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                joints
+                    .iter()
+                    .map(|(l, u0, f0, terms)| {
+                        let u = u0
+                            + TAU * f0 * t
+                            + terms
+                                .iter()
+                                .map(|[a, f, p]| a * (TAU * f * t + p).sin())
+                                .sum::<f64>();
+                        l.clamp(l.lower + l.span() * 0.5 * (1.0 - u.cos()))
+                    })
+                    .collect()
+            })
+            .collect();
+        Self {
+            name: format!("random-{seed}"),
+            dt,
+            q,
+        }
+    }
+
     /// Built-in by name (`abduction`, `flexion`, `bench`, `case`) or a CSV file whose columns
     /// named `q1…qn` (optionally `q1_rad…`) hold radians; an optional `t` / `t_s` column sets
     /// the sample time from its first two rows.
@@ -195,7 +253,7 @@ impl JointTrajectory {
 }
 
 /// Training-set density (thesis §3.3.2: "sds" smaller, more spaced; "bds" bigger, denser).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Density {
     /// Grid step = widest joint range / 18 (10° for the 3-dof chain: 12 × 18 × 19 = 4104 poses).
@@ -203,6 +261,8 @@ pub enum Density {
     /// Grid step = widest joint range / 36 (5° for the 3-dof chain: 23 × 35 × 37 = 29 785 poses).
     Bds,
 }
+
+crate::names::named_enum!(Density, "density", { Sds => "sds", Bds => "bds" });
 
 impl Density {
     /// Grid step for a chain [rad].
@@ -377,6 +437,34 @@ mod tests {
                     .any(|y| (y - theta2.to_radians()).abs() < 0.1)
             );
         }
+    }
+
+    #[test]
+    fn random_smooth_paths_cover_the_ranges_and_are_reproducible() {
+        let chain = Builtin::ThreeDof.chain();
+        let lim = chain.limits();
+        let t = JointTrajectory::random_smooth(&chain, 4, 30.0, DT);
+        assert_eq!(t.q.len(), 30_001);
+        t.check_limits(&chain).unwrap();
+        assert_eq!(t.q, JointTrajectory::random_smooth(&chain, 4, 30.0, DT).q);
+        assert_ne!(t.q, JointTrajectory::random_smooth(&chain, 5, 30.0, DT).q);
+        for (j, l) in lim.iter().enumerate() {
+            let lo = t.q.iter().map(|q| q[j]).fold(f64::INFINITY, f64::min);
+            let hi = t.q.iter().map(|q| q[j]).fold(f64::NEG_INFINITY, f64::max);
+            assert!(lo - l.lower < 0.01 * l.span() && l.upper - hi < 0.01 * l.span());
+        }
+        // Smooth at 1 kHz: no step above span·π/2 rad/s · dt.
+        for w in t.q.windows(2) {
+            for j in 0..3 {
+                assert!((w[1][j] - w[0][j]).abs() <= lim[j].span() * 1.6 * DT);
+            }
+        }
+        let band =
+            t.q.iter()
+                .filter(|q| chain.orientation_conditioning(q) < 0.2)
+                .count() as f64
+                / t.q.len() as f64;
+        assert!(band > 0.2 && band < 0.6, "near-singular share {band}");
     }
 
     #[test]

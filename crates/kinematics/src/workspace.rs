@@ -1,5 +1,6 @@
 //! Workspace ("cloud point", §2.6.3, §2.7.2): joint-space sampling over the limits, files in
-//! CSV and ASCII PLY, bounding box, sphere fit, and three-view scatter plots.
+//! CSV and ASCII PLY, bounding box and sphere fit. (The three-view figures are drawn with
+//! plotters by the `exocosim` binary, `sea_analysis::plot::three_views`.)
 
 use std::io::Write;
 use std::path::Path;
@@ -10,7 +11,6 @@ use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
 use crate::chain::Chain;
-use crate::png::Canvas;
 
 /// How joint configurations are drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -227,115 +227,6 @@ pub fn write_ply_to(w: &mut impl Write, points: &[Vector3<f64>]) -> std::io::Res
     Ok(())
 }
 
-/// Colours of the plots: workspace points, and up to two overlaid paths.
-pub const CLOUD_RGB: [u8; 3] = [120, 150, 210];
-/// Colour of the first overlaid path (target trajectory).
-pub const PATH_RGB: [u8; 3] = [200, 30, 30];
-/// Colour of the second overlaid path (e.g. the IK result).
-pub const PATH2_RGB: [u8; 3] = [20, 140, 40];
-
-/// Renders three orthographic views side by side — x–y (top), x–z (front), y–z (side) — each
-/// panel `panel` pixels square, with one common scale so the panels compare directly.
-/// `overlays` are paths drawn on top with their colours. The image has no text; the caption
-/// lives in the documentation.
-pub fn three_views(
-    points: &[Vector3<f64>],
-    overlays: &[(&[Vector3<f64>], [u8; 3])],
-    panel: usize,
-) -> Canvas {
-    let mut all: Vec<Vector3<f64>> = points.to_vec();
-    for (o, _) in overlays {
-        all.extend_from_slice(o);
-    }
-    let mut canvas = Canvas::new(3 * panel, panel);
-    let Some(bb) = BoundingBox::of(&all) else {
-        return canvas;
-    };
-    let extent = bb.size().iter().cloned().fold(1e-9, f64::max);
-    let margin = panel as f64 * 0.06;
-    let scale = (panel as f64 - 2.0 * margin) / extent;
-    let views = [(0usize, 1usize), (0, 2), (1, 2)];
-    for (v, &(h, k)) in views.iter().enumerate() {
-        let x0 = (v * panel) as f64;
-        let centre_h = 0.5 * (bb.min[h] + bb.max[h]);
-        let centre_k = 0.5 * (bb.min[k] + bb.max[k]);
-        let to_px = |p: &Vector3<f64>| {
-            let px = x0 + 0.5 * panel as f64 + (p[h] - centre_h) * scale;
-            let py = 0.5 * panel as f64 - (p[k] - centre_k) * scale;
-            (px.round() as i64, py.round() as i64)
-        };
-        canvas.frame(
-            x0 as i64 + 2,
-            2,
-            x0 as i64 + panel as i64 - 3,
-            panel as i64 - 3,
-            [160, 160, 160],
-        );
-        for p in points {
-            let (x, y) = to_px(p);
-            canvas.dot(x, y, 0, CLOUD_RGB);
-        }
-        // The first overlay (the target) is drawn wider so a path drawn over it stays visible.
-        for (o, (path, rgb)) in overlays.iter().enumerate() {
-            let r = if o == 0 { 2 } else { 1 };
-            for p in path.iter() {
-                let (x, y) = to_px(p);
-                canvas.dot(x, y, r, *rgb);
-            }
-        }
-    }
-    canvas
-}
-
-/// Renders time series as stacked panels (one per entry of `panels`), each `width` × `height`
-/// pixels, every panel scaled to the range of its own series. A series is drawn as one dot per
-/// pixel column (min–max over the samples falling in that column), so a jump shows as a
-/// vertical streak. No text, as for [`three_views`].
-pub fn time_series(panels: &[Vec<(&[f64], [u8; 3])>], width: usize, height: usize) -> Canvas {
-    let mut canvas = Canvas::new(width, height * panels.len().max(1));
-    for (p, series) in panels.iter().enumerate() {
-        let y0 = (p * height) as i64;
-        canvas.frame(
-            2,
-            y0 + 2,
-            width as i64 - 3,
-            y0 + height as i64 - 3,
-            [160, 160, 160],
-        );
-        let (lo, hi) = series
-            .iter()
-            .flat_map(|(s, _)| s.iter())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                (l.min(*v), h.max(*v))
-            });
-        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-            continue;
-        }
-        let margin = height as f64 * 0.08;
-        let to_y = |v: f64| {
-            y0 + (height as f64 - margin - (v - lo) / (hi - lo) * (height as f64 - 2.0 * margin))
-                .round() as i64
-        };
-        for (s, rgb) in series {
-            let n = s.len().max(1);
-            for x in 0..width {
-                let a = x * n / width;
-                let b = ((x + 1) * n / width).max(a + 1).min(n);
-                // Include the previous column's last sample so a jump between columns is drawn.
-                let (mn, mx) = s[a.saturating_sub(1)..b]
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                        (l.min(*v), h.max(*v))
-                    });
-                for y in to_y(mx)..=to_y(mn) {
-                    canvas.set(x as i64, y, *rgb);
-                }
-            }
-        }
-    }
-    canvas
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -383,19 +274,6 @@ mod tests {
             .map(|i| Vector3::new((i % 10) as f64, ((i / 10) % 10) as f64, (i / 100) as f64))
             .collect();
         assert!(fit_sphere(&cube).unwrap().rms_residual > 0.5);
-    }
-
-    #[test]
-    fn time_series_marks_a_jump_as_a_vertical_streak() {
-        let mut s = vec![0.0; 100];
-        s.extend(vec![1.0; 100]);
-        let c = time_series(&[vec![(&s[..], PATH_RGB)]], 200, 100);
-        // Column 100 holds the step: it is painted from the low to the high level.
-        let painted = (0..100)
-            .filter(|&y| c.get(100, y) == Some(PATH_RGB))
-            .count();
-        assert!(painted > 50, "{painted}");
-        assert_eq!(c.get(50, 20), Some([255, 255, 255]));
     }
 
     #[test]

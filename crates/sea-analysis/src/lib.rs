@@ -12,6 +12,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod exercise;
 pub mod frf;
 pub mod plot;
 pub mod regress;

@@ -55,6 +55,18 @@ fn labelled_chart<'a, 'b>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<LinearChart<'a, 'b>> {
+    labelled_chart_ticks(root, title, x, y, (x_desc, y_desc), None)
+}
+
+/// As [`labelled_chart`], with `ticks` = (labels per axis, decimals) for narrow panels.
+fn labelled_chart_ticks<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    (x_desc, y_desc): (&str, &str),
+    ticks: Option<(usize, usize)>,
+) -> Result<LinearChart<'a, 'b>> {
     let mut builder = ChartBuilder::on(root);
     if text_available() {
         builder.caption(title, ("sans-serif", 20));
@@ -66,8 +78,15 @@ fn labelled_chart<'a, 'b>(
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
     let mut mesh = chart.configure_mesh();
+    let format = |v: &f64| format!("{v:.*}", ticks.map_or(1, |t| t.1));
     if text_available() {
         mesh.x_desc(x_desc).y_desc(y_desc);
+        if let Some((n, _)) = ticks {
+            mesh.x_labels(n)
+                .y_labels(n)
+                .x_label_formatter(&format)
+                .y_label_formatter(&format);
+        }
     } else {
         mesh.x_labels(0).y_labels(0);
     }
@@ -235,6 +254,84 @@ pub fn time_series(path: &Path, title: &str, time: &[f64], panels: &[Panel]) -> 
     Ok(())
 }
 
+/// A point cloud and overlaid paths in three orthographic views — x–y (top), x–z
+/// (front), y–z (side) — side by side with one common scale, axes in mm and a legend
+/// (the kinematics' workspace and trajectory figures). Points are in metres.
+pub fn three_views(
+    path: &Path,
+    title: &str,
+    cloud: (&str, &[[f64; 3]]),
+    paths: &[(&str, &[[f64; 3]])],
+    panel: u32,
+) -> Result<()> {
+    let panel = panel.max(120);
+    let root = BitMapBackend::new(path, (3 * panel, panel + 40)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = if text_available() {
+        root.titled(title, ("sans-serif", 20)).map_err(err)?
+    } else {
+        root
+    };
+    let mm = |p: &[f64; 3], k: usize| p[k] * 1e3;
+    let all = || {
+        cloud
+            .1
+            .iter()
+            .chain(paths.iter().flat_map(|(_, p)| p.iter()))
+    };
+    // One scale for all three views: every axis spans the largest extent.
+    let ranges: Vec<(f64, f64)> = (0..3).map(|k| range_of(all().map(|p| mm(p, k)))).collect();
+    let half = ranges.iter().map(|(lo, hi)| hi - lo).fold(1e-9, f64::max) / 2.0;
+    let span = |k: usize| {
+        let c = 0.5 * (ranges[k].0 + ranges[k].1);
+        (c - half, c + half)
+    };
+    let areas = root.split_evenly((1, 3));
+    for (area, (h, v)) in areas.iter().zip([(0usize, 1usize), (0, 2), (1, 2)]) {
+        let names = ["x [mm]", "y [mm]", "z [mm]"];
+        let view = format!("{} – {}", &names[h][..1], &names[v][..1]);
+        let axes = (names[h], names[v]);
+        let mut chart = labelled_chart_ticks(area, &view, span(h), span(v), axes, Some((6, 0)))?;
+        let cloud_series = chart
+            .draw_series(
+                cloud
+                    .1
+                    .iter()
+                    .map(|p| Circle::new((mm(p, h), mm(p, v)), 1, PALETTE[0].mix(0.25).filled())),
+            )
+            .map_err(err)?;
+        if !cloud.1.is_empty() {
+            cloud_series
+                .label(cloud.0)
+                .legend(|(x, y)| Circle::new((x + 10, y), 3, PALETTE[0].filled()));
+        }
+        for (i, (label, points)) in paths.iter().enumerate() {
+            let color = PALETTE[(i + 1) % PALETTE.len()];
+            // The first path (the target) is drawn wider so one drawn over it stays visible.
+            let width = if i == 0 { 3 } else { 1 };
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().map(|p| (mm(p, h), mm(p, v))),
+                    color.stroke_width(width),
+                ))
+                .map_err(err)?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        }
+        if text_available() && (!cloud.1.is_empty() || !paths.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperLeft)
+                .draw()
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
 /// τ–Δθ scatter with the fitted line (Figs 3.9, 3.12).
 pub fn scatter_with_fit(
     path: &Path,
@@ -349,5 +446,14 @@ mod tests {
         let p = dir.path().join("residual.png");
         residuals(&p, "t", &y, &x, &f).unwrap();
         assert!(is_png(&p));
+        // Three views: 3 panels of 200 px side by side, plus the title row.
+        let p = dir.path().join("views.png");
+        let cloud: Vec<[f64; 3]> = (0..500).map(|i| [0.001 * i as f64, 0.2, -0.1]).collect();
+        let path: Vec<[f64; 3]> = (0..50).map(|i| [0.01 * i as f64, 0.1, 0.0]).collect();
+        three_views(&p, "t", ("workspace", &cloud), &[("target", &path)], 200).unwrap();
+        assert!(is_png(&p));
+        let bytes = std::fs::read(&p).unwrap();
+        let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+        assert_eq!((be(16), be(20)), (600, 240), "IHDR width and height");
     }
 }

@@ -154,5 +154,59 @@ pub(crate) fn require_internal_step(value: f64) -> Result<(), ParamError> {
     }
 }
 
+/// The ranges outside which an input of a drivetrain component is not this bench but a unit
+/// or wiring error. The FMUs declare them as `min`/`max` of their inputs and refuse values
+/// beyond them when set, before they can overflow an energy or a power to infinity.
+pub mod input_limits {
+    /// Unwrapped angles \[rad\]: 1e9 rad is over four years of the EC 45 turning at its
+    /// no-load speed.
+    pub const ANGLE: f64 = 1e9;
+    /// Speeds \[rad/s\]: 1e4 rad/s ≈ 95 000 rpm, 16× the EC 45's no-load speed.
+    pub const SPEED: f64 = 1e4;
+    /// Torques \[N·m\]: 1e4 N·m, two orders of magnitude above anything the harmonic drive,
+    /// the springs or the loads of the bench can carry.
+    pub const TORQUE: f64 = 1e4;
+}
+
+/// The most internal steps one communication step may take: 1e6 (100 s at the default
+/// 0.1 ms step, ~0.6 s of CPU for the motor). A larger communication step is a mistake of
+/// the caller (the drivetrain's dynamics are in milliseconds) or a corrupted parameter;
+/// an FMU refuses it with [`check_substeps`]'s message instead of running for hours.
+pub const MAX_SUBSTEPS_PER_STEP: f64 = 1e6;
+
+/// Checks that advancing by `h` with `internal_step` stays within
+/// [`MAX_SUBSTEPS_PER_STEP`]; the error says how many steps it would take and what to do.
+pub fn check_substeps(h: f64, internal_step: f64) -> Result<(), String> {
+    let n = h / internal_step;
+    if n.is_finite() && n <= MAX_SUBSTEPS_PER_STEP {
+        Ok(())
+    } else {
+        Err(format!(
+            "a communication step of {h} s needs {n:.3e} internal steps of {internal_step} s, \
+             more than the bound of {MAX_SUBSTEPS_PER_STEP:.0e}; use a communication step of at \
+             most {} s",
+            MAX_SUBSTEPS_PER_STEP * internal_step
+        ))
+    }
+}
+
 /// rpm → rad/s.
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn substep_bound_refuses_absurd_steps_and_says_what_to_do() {
+        assert!(check_substeps(1e-3, 1e-4).is_ok());
+        assert!(check_substeps(100.0, 1e-4).is_ok());
+        let e = check_substeps(1e6, 1e-4).unwrap_err();
+        assert!(e.contains("1.000e10 internal steps"), "{e}");
+        assert!(e.contains("at most 100 s"), "{e}");
+        // A corrupted (tiny) internal step is caught the same way.
+        assert!(check_substeps(1e-3, 1e-300).is_err());
+        assert!(check_substeps(1e-3, 0.0).is_err());
+        assert!(check_substeps(f64::NAN, 1e-4).is_err());
+    }
+}

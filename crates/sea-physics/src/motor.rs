@@ -3,24 +3,32 @@
 //!
 //! ## Model
 //!
-//! * **Current loop**: the ESCON closes a current loop; we model its closed-loop
-//!   response as a first-order lag `di/dt = (i_target − i)/τ_i`. The thesis's Simscape
-//!   block took the datasheet *mechanical* time constant as its "torque control time
-//!   constant" (Tables 2.3/2.4: 21.1 ms EC90, 6.35 ms EC45); we keep that as the
+//! * **Current loop**: the ESCON closes a current loop on the reference
+//!   `i_ref = clamp(i_cmd, ±drive_current_limit)`. While the supply has headroom we model
+//!   its closed-loop response as a first-order lag `di/dt = (i_ref − i)/τ_i`. The thesis's
+//!   Simscape block took the datasheet *mechanical* time constant as its "torque control
+//!   time constant" (Tables 2.3/2.4: 21.1 ms EC90, 6.35 ms EC45); we keep that as the
 //!   default of [`MotorParams::current_time_constant`] so the models agree, although a
 //!   real ESCON current loop is about an order of magnitude faster.
-//! * **Supply limit**: the drive cannot push more current than its supply allows
-//!   against back-EMF and the winding resistance:
-//!   `i_target = clamp(i_cmd, (−V_s − k_e ω)/R, (V_s − k_e ω)/R)`, further clamped to the
-//!   drive's peak current. With no load the speed therefore saturates where
-//!   `k_t·i = friction`, i.e. near the datasheet no-load speed.
+//! * **Supply limit**: the lag needs the terminal voltage
+//!   `V* = R·i + L·(i_ref − i)/τ_i + k_e·ω`; the bridge can apply at most the supply, so
+//!   `V = clamp(V*, −V_s, V_s)`, and when it saturates the current follows what that
+//!   voltage allows against back-EMF and resistance: `L·di/dt = V − R·i − k_e·ω`. The
+//!   terminal voltage therefore never exceeds `supply_voltage`, and a resisting load can
+//!   never drive the shaft above `V_s/k_e`. With no load the speed saturates where
+//!   `k_t·i = friction`, i.e. at `(V_s − R·I0)/k_e`, near the datasheet no-load speed.
+//!   (An earlier model clamped only the lag's *target* to `(±V_s − k_e·ω)/R`; the lagging
+//!   current then pushed the terminal voltage to 25–30 V on a 24 V supply and the free
+//!   run overshot `V_s/k_e`.)
 //! * **Torque** `τ_em = k_t·i`; back-EMF `k_e·ω` with `k_e` from the speed constant.
 //! * **Mechanics** `J·dω/dt = τ_em − τ_friction(ω) − τ_load` with
 //!   `J = rotor_inertia + extra_inertia` and `τ_friction = τ_c·tanh(ω/ω_reg) + b·ω`,
 //!   where the Coulomb part `τ_c = k_t·I0` is the torque the no-load current overcomes.
-//! * **Terminal voltage** `V = R·i + L·di/dt + k_e·ω` (the inductance is kept: with the
-//!   lag model `di/dt` is known, and it keeps the energy bookkeeping exact through the
-//!   magnetic energy ½·L·i²).
+//! * **Terminal voltage** `V = R·i + L·di/dt + k_e·ω` holds in both regimes, which keeps
+//!   the energy bookkeeping exact through the magnetic energy ½·L·i². The inductance
+//!   must therefore be positive (it sets the electrical time constant L/R ≈ 0.5 ms that
+//!   the current follows when the voltage saturates; the default 0.1 ms internal step
+//!   resolves it).
 //!
 //! ## Sign convention
 //!
@@ -190,7 +198,7 @@ impl MotorParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         require_positive("supply_voltage", self.supply_voltage)?;
         require_positive("terminal_resistance", self.terminal_resistance)?;
-        require_non_negative("terminal_inductance", self.terminal_inductance)?;
+        require_positive("terminal_inductance", self.terminal_inductance)?;
         require_positive("torque_constant", self.torque_constant)?;
         require_positive("back_emf_constant", self.back_emf_constant)?;
         require_positive("rotor_inertia", self.rotor_inertia)?;
@@ -364,34 +372,16 @@ impl Motor {
         command.max(lo).min(hi)
     }
 
+    /// The current loop's reference: the command within the drive's peak current.
+    fn current_reference(&self, command: f64) -> f64 {
+        let limit = self.params.drive_current_limit;
+        command.max(-limit).min(limit)
+    }
+
     fn friction(&self, speed: f64) -> f64 {
         let p = &self.params;
         p.coulomb_friction_torque * (speed / p.friction_regularisation_speed).tanh()
             + p.viscous_friction * speed
-    }
-
-    fn derivatives(&self, x: &[f64; N_STATES], inputs: &MotorInputs) -> [f64; N_STATES] {
-        let p = &self.params;
-        let speed = x[1];
-        let current = x[2];
-        let target = self.current_target(inputs.current_command, speed);
-        let di = (target - current) / p.current_time_constant;
-        let friction = self.friction(speed);
-        let accel =
-            (p.torque_constant * current - friction - inputs.load_torque) / p.total_inertia();
-        let voltage = p.terminal_resistance * current
-            + p.terminal_inductance * di
-            + p.back_emf_constant * speed;
-        [
-            speed,
-            accel,
-            di,
-            (current * current - x[3]) / p.thermal_time_constant,
-            voltage * current,
-            p.terminal_resistance * current * current,
-            friction * speed,
-            inputs.load_torque * speed,
-        ]
     }
 
     /// Advances by `h` with inputs held constant.
@@ -407,9 +397,12 @@ impl Motor {
             s.friction_loss,
             s.load_work,
         ];
-        let x = integrate(&x, h, self.params.internal_step, |x| {
-            self.derivatives(x, inputs)
-        });
+        let rhs = Rhs::new(
+            &self.params,
+            inputs,
+            self.current_reference(inputs.current_command),
+        );
+        let x = integrate(&x, h, self.params.internal_step, |x| rhs.derivatives(x));
         self.state = MotorState {
             angle: x[0],
             speed: x[1],
@@ -427,12 +420,13 @@ impl Motor {
     pub fn outputs(&self, inputs: &MotorInputs) -> MotorOutputs {
         let p = &self.params;
         let s = &self.state;
-        let target = self.current_target(inputs.current_command, s.speed);
-        let di = (target - s.current) / p.current_time_constant;
+        let reference = self.current_reference(inputs.current_command);
+        let rhs = Rhs::new(p, inputs, reference);
+        let (voltage, _, saturated) = rhs.electrical(s.current, s.speed);
         let friction = self.friction(s.speed);
         let torque = p.torque_constant * s.current;
         let back_emf = p.back_emf_constant * s.speed;
-        let voltage = p.terminal_resistance * s.current + p.terminal_inductance * di + back_emf;
+        let target = self.current_target(inputs.current_command, s.speed);
         MotorOutputs {
             angle: s.angle,
             speed: s.speed,
@@ -452,8 +446,84 @@ impl Motor {
             magnetic_energy: 0.5 * p.terminal_inductance * s.current * s.current,
             filtered_current_squared: s.filtered_current_squared,
             thermal_warning: s.filtered_current_squared > p.nominal_current * p.nominal_current,
-            current_limited: target != inputs.current_command,
+            current_limited: saturated || reference != inputs.current_command,
         }
+    }
+}
+
+/// The right-hand side over one communication step: the parameters' reciprocals and the
+/// held inputs folded in once, so the RK4 evaluations (40 per 1 ms step) multiply instead
+/// of divide.
+struct Rhs {
+    resistance: f64,
+    back_emf_constant: f64,
+    torque_constant: f64,
+    supply_voltage: f64,
+    inductance: f64,
+    inv_inductance: f64,
+    inv_current_tau: f64,
+    inv_inertia: f64,
+    inv_thermal_tau: f64,
+    inv_friction_speed: f64,
+    coulomb: f64,
+    viscous: f64,
+    reference: f64,
+    load_torque: f64,
+}
+
+impl Rhs {
+    fn new(p: &MotorParams, inputs: &MotorInputs, reference: f64) -> Self {
+        Rhs {
+            resistance: p.terminal_resistance,
+            back_emf_constant: p.back_emf_constant,
+            torque_constant: p.torque_constant,
+            supply_voltage: p.supply_voltage,
+            inductance: p.terminal_inductance,
+            inv_inductance: 1.0 / p.terminal_inductance,
+            inv_current_tau: 1.0 / p.current_time_constant,
+            inv_inertia: 1.0 / p.total_inertia(),
+            inv_thermal_tau: 1.0 / p.thermal_time_constant,
+            inv_friction_speed: 1.0 / p.friction_regularisation_speed,
+            coulomb: p.coulomb_friction_torque,
+            viscous: p.viscous_friction,
+            reference,
+            load_torque: inputs.load_torque,
+        }
+    }
+
+    /// Terminal voltage, di/dt and whether the supply saturates: the lag's demand while
+    /// it fits inside ±V_s, else the supply voltage and the current it allows.
+    fn electrical(&self, current: f64, speed: f64) -> (f64, f64, bool) {
+        let emf = self.back_emf_constant * speed;
+        let lag = (self.reference - current) * self.inv_current_tau;
+        let demand = self.resistance * current + self.inductance * lag + emf;
+        if demand.abs() <= self.supply_voltage {
+            (demand, lag, false)
+        } else {
+            let voltage = self.supply_voltage.copysign(demand);
+            let di = (voltage - self.resistance * current - emf) * self.inv_inductance;
+            (voltage, di, true)
+        }
+    }
+
+    fn derivatives(&self, x: &[f64; N_STATES]) -> [f64; N_STATES] {
+        let speed = x[1];
+        let current = x[2];
+        let (voltage, di, _) = self.electrical(current, speed);
+        let friction =
+            self.coulomb * (speed * self.inv_friction_speed).tanh() + self.viscous * speed;
+        let accel =
+            (self.torque_constant * current - friction - self.load_torque) * self.inv_inertia;
+        [
+            speed,
+            accel,
+            di,
+            (current * current - x[3]) * self.inv_thermal_tau,
+            voltage * current,
+            self.resistance * current * current,
+            friction * speed,
+            self.load_torque * speed,
+        ]
     }
 }
 
@@ -495,6 +565,132 @@ mod tests {
             let p = motor.params();
             let friction_current = p.coulomb_friction_torque / p.torque_constant;
             assert!((out.current - friction_current).abs() < 1e-3 * friction_current.max(1.0));
+        }
+    }
+
+    /// Samples every 1 ms of a run from rest: (max terminal voltage, max |speed|).
+    fn peaks(params: MotorParams, command: f64, load: f64, t_end: f64) -> (f64, f64) {
+        let mut motor = Motor::new(params).unwrap();
+        let inputs = MotorInputs {
+            current_command: command,
+            load_torque: load,
+        };
+        let (mut v_max, mut w_max) = (0.0f64, 0.0f64);
+        for _ in 0..(t_end / 1e-3).round() as usize {
+            motor.step(&inputs, 1e-3);
+            let out = motor.outputs(&inputs);
+            v_max = v_max.max(out.terminal_voltage.abs());
+            w_max = w_max.max(out.speed.abs());
+        }
+        (v_max, w_max)
+    }
+
+    #[test]
+    fn terminal_voltage_never_exceeds_the_supply_and_speed_stays_below_v_over_ke() {
+        // Issue 10 §2: the old model reached 30.1 V and 5818 rpm (> V/k_e = 5664 rpm) on
+        // the EC45's 24 V supply.
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let p = MotorParams::preset(preset);
+            let v_over_ke = p.supply_voltage / p.back_emf_constant;
+            for command in [25.0f64, 30.0, -30.0, 60.0] {
+                // Loads up to 90 % of the torque the command asks for: resisting, never
+                // overhauling (an overhauling load may drive the shaft past V/k_e).
+                let asked = p.torque_constant
+                    * command.clamp(-p.drive_current_limit, p.drive_current_limit);
+                for load_fraction in [0.0, 0.01, 0.1, 0.3, 0.9] {
+                    let load = load_fraction * asked;
+                    let (v_max, w_max) = peaks(p.clone(), command, load, 1.0);
+                    assert!(
+                        v_max <= p.supply_voltage,
+                        "{preset:?} cmd {command} A load {load} N·m: {v_max} V"
+                    );
+                    assert!(
+                        w_max < v_over_ke,
+                        "{preset:?} cmd {command} A load {load} N·m: {} rpm > {} rpm",
+                        w_max / RPM,
+                        v_over_ke / RPM
+                    );
+                }
+            }
+            let (v_max, w_max) = peaks(p.clone(), 30.0, 0.0, 3.0);
+            eprintln!(
+                "{preset:?}: 30 A free run peaks at {v_max:.4} V, {:.1} rpm (V/k_e = {:.1} rpm)",
+                w_max / RPM,
+                v_over_ke / RPM
+            );
+            // The free run ends on the supply: the voltage reaches it, the speed settles at
+            // (V_s − R·I0)/k_e.
+            assert!(v_max > 0.999 * p.supply_voltage);
+            let settled = (p.supply_voltage - p.terminal_resistance * p.no_load_current)
+                / p.back_emf_constant;
+            assert!(
+                (w_max - settled).abs() < 2e-3 * settled,
+                "{w_max} vs {settled}"
+            );
+        }
+    }
+
+    #[test]
+    fn supply_saturated_current_follows_the_voltage_and_back_emf() {
+        // Spinning at 80 % of V/k_e with a 30 A reference, the supply allows less than the
+        // reference: V = V_s and L·di/dt = V_s − R·i − k_e·ω, exactly.
+        let p = MotorParams::ec45_flat();
+        let mut motor = Motor::new(p.clone()).unwrap();
+        let w = 0.8 * p.supply_voltage / p.back_emf_constant;
+        motor.set_state(MotorState {
+            speed: w,
+            current: 8.0,
+            ..MotorState::default()
+        });
+        let inputs = MotorInputs {
+            current_command: 30.0,
+            load_torque: 0.0,
+        };
+        let out = motor.outputs(&inputs);
+        assert!(out.current_limited);
+        assert_eq!(out.terminal_voltage, p.supply_voltage);
+        let emf = p.back_emf_constant * w;
+        let di = (p.supply_voltage - p.terminal_resistance * 8.0 - emf) / p.terminal_inductance;
+        let rhs = Rhs::new(&p, &inputs, 30.0);
+        let (_, di_model, saturated) = rhs.electrical(8.0, w);
+        assert!(saturated);
+        assert!((di_model - di).abs() < 1e-9 * di.abs());
+        // The steady-state current the supply allows at this speed: (V_s − k_e·ω)/R.
+        assert!(
+            (out.current_target - (p.supply_voltage - emf) / p.terminal_resistance).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn energy_balance_closes_on_the_supply_limit() {
+        // ±30 A square wave: most of the run is voltage-saturated, with regeneration on
+        // every reversal. With k_e = k_t the balance is exact up to integration error.
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let mut p = MotorParams::preset(preset);
+            p.back_emf_constant = p.torque_constant;
+            let mut motor = Motor::new(p).unwrap();
+            let e0 = motor.outputs(&MotorInputs::default());
+            let mut saturated_steps = 0;
+            for k in 0..3000 {
+                let inputs = MotorInputs {
+                    current_command: if (k / 250) % 2 == 0 { 30.0 } else { -30.0 },
+                    load_torque: 0.02,
+                };
+                motor.step(&inputs, 1e-3);
+                if motor.outputs(&inputs).terminal_voltage.abs() == motor.params().supply_voltage {
+                    saturated_steps += 1;
+                }
+            }
+            assert!(saturated_steps > 1000, "{preset:?}: {saturated_steps}");
+            let out = motor.outputs(&MotorInputs::default());
+            let rhs = out.copper_loss
+                + out.friction_loss
+                + out.load_work
+                + (out.kinetic_energy - e0.kinetic_energy)
+                + (out.magnetic_energy - e0.magnetic_energy);
+            let rel = (out.electrical_energy - rhs) / out.copper_loss;
+            eprintln!("{preset:?}: saturated ±30 A, balance error {rel:.2e}");
+            assert!(rel.abs() < 1e-8, "{preset:?}: {rel}");
         }
     }
 

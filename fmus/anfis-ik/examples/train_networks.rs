@@ -1,7 +1,7 @@
-//! Trains the networks shipped in `fmus/anfis-ik/resources/` with the kinematics crate's
-//! `anfis train` front end (`kinematics::cli::run_train`), deterministically: the training
-//! sets are grids and the validation configurations come from the fixed seed
-//! `kinematics::cli::VALIDATION_SEED` (0x5EED).
+//! Trains the networks shipped in `fmus/anfis-ik/resources/` with the kinematics library's
+//! training task (`kinematics::tasks::Training`, the one behind `exocosim anfis train`),
+//! deterministically: the training sets are grids and the validation configurations come
+//! from the fixed seed `kinematics::tasks::VALIDATION_SEED` (0x5EED).
 //!
 //! ```text
 //! cargo run --release -p anfis-ik-fmu --example train_networks
@@ -9,12 +9,13 @@
 //!
 //! Equivalent to, for each chain `C` in `2dof-case`, `2dof-bench`, `3dof`:
 //! `exocosim anfis train --chain C --mf 2 --epochs 350 --dataset sds --repr continuous
-//!  --min-conditioning 0.2 --validation 2000 --threads 2 --out resources/anfis-C.json`.
+//!  --min-conditioning 0.2 --validation 2000 --threads 2 --out resources/anfis-C.json`
+//! (all of these but `--threads 2` are `TrainConfig::new`'s defaults).
 
 use std::path::PathBuf;
 
-use kinematics::cli::{TrainArgs, run_train};
-use kinematics::{Density, InputRepr, MfKind};
+use kinematics::load_chain;
+use kinematics::tasks::{TrainConfig, Training};
 
 fn main() -> anyhow::Result<()> {
     // `ANFIS_IK_TRAIN_DIR` redirects the output (used to check that a rerun is identical).
@@ -27,22 +28,23 @@ fn main() -> anyhow::Result<()> {
         if only.as_deref().is_some_and(|o| o != chain) {
             continue;
         }
-        let args = TrainArgs {
-            chain: chain.to_owned(),
-            mf: 2,
-            epochs: 350,
-            dataset: Density::Sds,
-            joint: "all".into(),
-            repr: InputRepr::Continuous,
-            mf_kind: MfKind::Bell,
-            validation: 2000,
-            min_conditioning: 0.2,
+        let config = TrainConfig {
             threads: 2,
-            out: dir.join(anfis_ik_fmu::network_file_name(chain)),
-            summary: None,
-            quiet: true,
+            ..TrainConfig::new(load_chain(chain)?)
         };
-        run_train(&args)?;
+        let (networks, summaries) = Training::new(config)?.run(|_, _| {})?;
+        for (j, s) in &summaries {
+            println!(
+                "{chain} joint {}: best epoch {}, train RMSE {:.3e} rad, validation RMSE {:.3e} rad",
+                j + 1,
+                s.best_epoch,
+                s.train_rmse,
+                s.validation_rmse.unwrap_or(f64::NAN)
+            );
+        }
+        let out = dir.join(anfis_ik_fmu::network_file_name(chain));
+        networks.save(&out)?;
+        println!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -71,8 +71,11 @@ impl Fmu {
         unsafe { fmi3::exit_initialization_mode::<AnfisIkFmu>(self.i) }
     }
     fn set_enum(&self, name: &str, v: i64) {
-        let s = unsafe { fmi3::set_int64::<AnfisIkFmu>(self.i, &self.vr[name], 1, &v, 1) };
+        let s = self.try_set_enum(name, v);
         assert_eq!(s, OK, "{}", self.last());
+    }
+    fn try_set_enum(&self, name: &str, v: i64) -> c_int {
+        unsafe { fmi3::set_int64::<AnfisIkFmu>(self.i, &self.vr[name], 1, &v, 1) }
     }
     fn set_int(&self, name: &str, v: i32) {
         let s = unsafe { fmi3::set_int32::<AnfisIkFmu>(self.i, &self.vr[name], 1, &v, 1) };
@@ -191,6 +194,18 @@ fn missing_resources_and_bad_mode_fail_initialization_with_a_clear_message() {
         "{}",
         f.last()
     );
+
+    // Undeclared enumeration values are refused when set, naming the variable.
+    for (name, v) in [("mode", 9), ("chain", 4)] {
+        let f = Fmu::new(Some(&resources()));
+        f.enter();
+        assert_eq!(f.try_set_enum(name, v), ERROR);
+        assert!(
+            f.last().contains(name) && f.last().contains(&v.to_string()),
+            "{}",
+            f.last()
+        );
+    }
 }
 
 #[test]

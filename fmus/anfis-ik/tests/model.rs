@@ -51,6 +51,12 @@ fn clamped(m: &AnfisIkFmu) -> bool {
         _ => unreachable!(),
     }
 }
+fn reachable(m: &AnfisIkFmu) -> bool {
+    match var("reachable").access {
+        Access::Boolean { get, .. } => get(m),
+        _ => unreachable!(),
+    }
+}
 
 /// Sets all nine pose inputs from an end-effector transform, as the Kinematics FMU would.
 fn set_pose(m: &mut AnfisIkFmu, t: &Isometry3<f64>) {
@@ -227,8 +233,24 @@ fn outputs_are_clamped_and_flagged() {
     set(&mut m, "z", 5.0);
     m.update_outputs();
     assert_eq!(outputs(&m), before);
+    assert!(!reachable(&m));
     let msg = m.advance(1e-3).expect("unreachable is reported");
-    assert!(msg.contains("outside the reachable range"), "{msg}");
+    assert!(
+        msg.contains("not reachable") && msg.contains("holding the previous solution"),
+        "{msg}"
+    );
+
+    // Refined (the default mode): beyond the stop, θ1 rests on it, flagged clamped and not
+    // reachable, the other joints still inside their ranges.
+    let mut m = model(3, 4, 0);
+    set_pose(&mut m, &chain.fk(&[70f64.to_radians(), 1.5, 0.5]));
+    m.update_outputs();
+    let q = outputs(&m);
+    assert!(clamped(&m) && !reachable(&m));
+    assert!((q[0] - lim[0].upper).abs() < 1e-12, "{q:?}");
+    for j in 0..3 {
+        assert!(lim[j].contains(q[j], 0.0));
+    }
 }
 
 #[test]
@@ -246,10 +268,12 @@ fn mode_and_window_errors_name_the_parameter() {
         m.validate().is_ok(),
         "differential on the case study is fine"
     );
-    set_int(&mut m, "mode", 9);
-    assert_eq!(m.validate().unwrap_err().name, "mode");
+    // Undeclared enumeration values never reach the model: the export layer refuses them
+    // (tests/fmi3.rs), and the typed values have no such member.
+    assert_eq!(anfis_ik_fmu::Mode::from_value(9), None);
+    assert_eq!(anfis_ik_fmu::ChainSelect::from_value(4), None);
     set_int(&mut m, "mode", 1);
-    set_int(&mut m, "moving_average_window", -1);
+    set_int(&mut m, "moving_average_window", -2);
     assert_eq!(m.validate().unwrap_err().name, "moving_average_window");
     set_int(
         &mut m,
@@ -258,8 +282,11 @@ fn mode_and_window_errors_name_the_parameter() {
     );
     assert_eq!(m.validate().unwrap_err().name, "moving_average_window");
     set_int(&mut m, "moving_average_window", 900);
-    set_int(&mut m, "chain", 4);
-    assert_eq!(m.validate().unwrap_err().name, "chain");
+    assert!(m.validate().is_ok());
+    set_int(&mut m, "moving_average_window", anfis_ik_fmu::AUTO_WINDOW);
+    assert!(m.validate().is_ok());
+    set(&mut m, "reach_tolerance", 0.0);
+    assert_eq!(m.validate().unwrap_err().name, "reach_tolerance");
 }
 
 #[test]

@@ -65,6 +65,7 @@ macro_rules! export_fmu {
                 n: usize,
                 cats: *const *const c_char,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[unsafe(no_mangle)]
@@ -77,10 +78,12 @@ macro_rules! export_fmu {
                 visible: c_int,
                 logging: c_int,
             ) -> *mut c_void {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::instantiate::<M>(name, ty, guid, res, f, visible, logging) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::free_instance::<M>(c) }
             }
             #[unsafe(no_mangle)]
@@ -92,22 +95,27 @@ macro_rules! export_fmu {
                 stop_def: c_int,
                 stop: f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::enter_initialization_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::exit_initialization_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::terminate::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::reset::<M>(c) }
             }
             #[unsafe(no_mangle)]
@@ -117,6 +125,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_real::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -126,6 +135,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_integer::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -135,6 +145,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_boolean::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -144,6 +155,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *mut *const c_char,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_string::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -153,6 +165,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_real::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -162,6 +175,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_integer::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -171,6 +185,7 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_boolean::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
@@ -180,14 +195,17 @@ macro_rules! export_fmu {
                 n: usize,
                 v: *const *const c_char,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_string::<M>(c, vr, n, v) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, s: *mut *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_fmu_state::<M>(c, s) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, s: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_fmu_state::<M>(c, s) }
             }
             #[unsafe(no_mangle)]
@@ -195,6 +213,7 @@ macro_rules! export_fmu {
                 c: *mut c_void,
                 s: *mut *mut c_void,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::free_fmu_state::<M>(c, s) }
             }
             #[unsafe(no_mangle)]
@@ -203,6 +222,7 @@ macro_rules! export_fmu {
                 s: *mut c_void,
                 size: *mut usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::serialized_fmu_state_size::<M>(c, s, size) }
             }
             #[unsafe(no_mangle)]
@@ -212,6 +232,7 @@ macro_rules! export_fmu {
                 b: *mut c_char,
                 size: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::serialize_fmu_state::<M>(c, s, b, size) }
             }
             #[unsafe(no_mangle)]
@@ -221,6 +242,7 @@ macro_rules! export_fmu {
                 size: usize,
                 s: *mut *mut c_void,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::deserialize_fmu_state::<M>(c, b, size, s) }
             }
             #[unsafe(no_mangle)]
@@ -233,6 +255,7 @@ macro_rules! export_fmu {
                 dk: *const f64,
                 du: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_directional_derivative::<M>(c, u, nu, k, nk, dk, du) }
             }
             #[unsafe(no_mangle)]
@@ -243,6 +266,7 @@ macro_rules! export_fmu {
                 o: *const c_int,
                 v: *const f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::set_real_input_derivatives::<M>(c, vr, n, o, v) }
             }
             #[unsafe(no_mangle)]
@@ -253,6 +277,7 @@ macro_rules! export_fmu {
                 o: *const c_int,
                 v: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_real_output_derivatives::<M>(c, vr, n, o, v) }
             }
             #[unsafe(no_mangle)]
@@ -262,10 +287,12 @@ macro_rules! export_fmu {
                 h: f64,
                 no_prior: c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::do_step::<M>(c, t, h, no_prior) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::cancel_step::<M>(c) }
             }
             #[unsafe(no_mangle)]
@@ -274,6 +301,7 @@ macro_rules! export_fmu {
                 k: c_int,
                 v: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_status::<M>(c, k, v) }
             }
             #[unsafe(no_mangle)]
@@ -282,6 +310,7 @@ macro_rules! export_fmu {
                 k: c_int,
                 v: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_real_status::<M>(c, k, v) }
             }
             #[unsafe(no_mangle)]
@@ -290,6 +319,7 @@ macro_rules! export_fmu {
                 k: c_int,
                 v: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_integer_status::<M>(c, k, v) }
             }
             #[unsafe(no_mangle)]
@@ -298,6 +328,7 @@ macro_rules! export_fmu {
                 k: c_int,
                 v: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_boolean_status::<M>(c, k, v) }
             }
             #[unsafe(no_mangle)]
@@ -306,6 +337,7 @@ macro_rules! export_fmu {
                 k: c_int,
                 v: *mut *const c_char,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f2::get_string_status::<M>(c, k, v) }
             }
 
@@ -321,6 +353,7 @@ macro_rules! export_fmu {
                 n: usize,
                 cats: *const *const c_char,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_debug_logging::<M>(i, on, n, cats) }
             }
             #[unsafe(no_mangle)]
@@ -333,6 +366,7 @@ macro_rules! export_fmu {
                 env: *mut c_void,
                 log: Option<$crate::instance::Fmi3LogMessage>,
             ) -> *mut c_void {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::instantiate_unsupported::<M>("fmi3InstantiateModelExchange", log, env)
                 }
@@ -352,6 +386,7 @@ macro_rules! export_fmu {
                 log: Option<$crate::instance::Fmi3LogMessage>,
                 update: *mut c_void,
             ) -> *mut c_void {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::instantiate_co_simulation::<M>(
                         name,
@@ -382,12 +417,14 @@ macro_rules! export_fmu {
                 _lock: *mut c_void,
                 _unlock: *mut c_void,
             ) -> *mut c_void {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::instantiate_unsupported::<M>("fmi3InstantiateScheduledExecution", log, env)
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3FreeInstance(i: *mut c_void) {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::free_instance::<M>(i) }
             }
             #[unsafe(no_mangle)]
@@ -399,16 +436,19 @@ macro_rules! export_fmu {
                 stop_def: bool,
                 stop: f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::enter_initialization_mode::<M>(i, tol_def, tol, start, stop_def, stop)
                 }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3ExitInitializationMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::exit_initialization_mode::<M>(i) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterEventMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -419,10 +459,12 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3Terminate(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::terminate::<M>(i) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3Reset(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::reset::<M>(i) }
             }
             #[unsafe(no_mangle)]
@@ -433,6 +475,7 @@ macro_rules! export_fmu {
                 _v: *mut f32,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetFloat32", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -443,6 +486,7 @@ macro_rules! export_fmu {
                 v: *mut f64,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_float64::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -453,6 +497,7 @@ macro_rules! export_fmu {
                 _v: *mut i8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetInt8", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -463,6 +508,7 @@ macro_rules! export_fmu {
                 _v: *mut u8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetUInt8", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -473,6 +519,7 @@ macro_rules! export_fmu {
                 _v: *mut i16,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetInt16", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -483,6 +530,7 @@ macro_rules! export_fmu {
                 _v: *mut u16,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetUInt16", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -493,6 +541,7 @@ macro_rules! export_fmu {
                 v: *mut i32,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_int32::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -503,6 +552,7 @@ macro_rules! export_fmu {
                 _v: *mut u32,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetUInt32", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -513,6 +563,7 @@ macro_rules! export_fmu {
                 v: *mut i64,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_int64::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -523,6 +574,7 @@ macro_rules! export_fmu {
                 _v: *mut u64,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetUInt64", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -533,6 +585,7 @@ macro_rules! export_fmu {
                 v: *mut bool,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_boolean::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -543,6 +596,7 @@ macro_rules! export_fmu {
                 v: *mut *const c_char,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_string::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -554,6 +608,7 @@ macro_rules! export_fmu {
                 _v: *mut *const u8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetBinary", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -563,6 +618,7 @@ macro_rules! export_fmu {
                 n: usize,
                 _v: *mut bool,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3GetClock", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -573,6 +629,7 @@ macro_rules! export_fmu {
                 _v: *const f32,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetFloat32", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -583,6 +640,7 @@ macro_rules! export_fmu {
                 v: *const f64,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_float64::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -593,6 +651,7 @@ macro_rules! export_fmu {
                 _v: *const i8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetInt8", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -603,6 +662,7 @@ macro_rules! export_fmu {
                 _v: *const u8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetUInt8", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -613,6 +673,7 @@ macro_rules! export_fmu {
                 _v: *const i16,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetInt16", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -623,6 +684,7 @@ macro_rules! export_fmu {
                 _v: *const u16,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetUInt16", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -633,6 +695,7 @@ macro_rules! export_fmu {
                 v: *const i32,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_int32::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -643,6 +706,7 @@ macro_rules! export_fmu {
                 _v: *const u32,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetUInt32", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -653,6 +717,7 @@ macro_rules! export_fmu {
                 v: *const i64,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_int64::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -663,6 +728,7 @@ macro_rules! export_fmu {
                 _v: *const u64,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetUInt64", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -673,6 +739,7 @@ macro_rules! export_fmu {
                 v: *const bool,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_boolean::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -683,6 +750,7 @@ macro_rules! export_fmu {
                 v: *const *const c_char,
                 nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_string::<M>(i, vr, n, v, nv) }
             }
             #[unsafe(no_mangle)]
@@ -694,6 +762,7 @@ macro_rules! export_fmu {
                 _v: *const *const u8,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetBinary", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -703,6 +772,7 @@ macro_rules! export_fmu {
                 n: usize,
                 _v: *const bool,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::access_absent_type::<M>(i, "fmi3SetClock", vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -711,6 +781,7 @@ macro_rules! export_fmu {
                 vr: u32,
                 n: *mut usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_number_of_variable_dependencies::<M>(i, vr, n) }
             }
             #[unsafe(no_mangle)]
@@ -723,14 +794,17 @@ macro_rules! export_fmu {
                 kinds: *mut c_int,
                 n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_variable_dependencies::<M>(i, dep, ed, ind, ei, kinds, n) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3GetFMUState(i: *mut c_void, s: *mut *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::get_fmu_state::<M>(i, s) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3SetFMUState(i: *mut c_void, s: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::set_fmu_state::<M>(i, s) }
             }
             #[unsafe(no_mangle)]
@@ -738,6 +812,7 @@ macro_rules! export_fmu {
                 i: *mut c_void,
                 s: *mut *mut c_void,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::free_fmu_state::<M>(i, s) }
             }
             #[unsafe(no_mangle)]
@@ -746,6 +821,7 @@ macro_rules! export_fmu {
                 s: *mut c_void,
                 size: *mut usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::serialized_fmu_state_size::<M>(i, s, size) }
             }
             #[unsafe(no_mangle)]
@@ -755,6 +831,7 @@ macro_rules! export_fmu {
                 b: *mut u8,
                 size: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::serialize_fmu_state::<M>(i, s, b, size) }
             }
             #[unsafe(no_mangle)]
@@ -764,6 +841,7 @@ macro_rules! export_fmu {
                 size: usize,
                 s: *mut *mut c_void,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::deserialize_fmu_state::<M>(i, b, size, s) }
             }
             #[unsafe(no_mangle)]
@@ -778,6 +856,7 @@ macro_rules! export_fmu {
                 _sens: *mut f64,
                 _nsens: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -798,6 +877,7 @@ macro_rules! export_fmu {
                 _sens: *mut f64,
                 _nsens: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -808,6 +888,7 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -818,6 +899,7 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -834,6 +916,7 @@ macro_rules! export_fmu {
                 _iv: *mut f64,
                 _q: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(i, "fmi3GetIntervalDecimal", "this FMU has no clocks")
                 }
@@ -847,6 +930,7 @@ macro_rules! export_fmu {
                 _r: *mut u64,
                 _q: *mut c_int,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(i, "fmi3GetIntervalFraction", "this FMU has no clocks")
                 }
@@ -858,6 +942,7 @@ macro_rules! export_fmu {
                 _n: usize,
                 _s: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::unsupported::<M>(i, "fmi3GetShiftDecimal", "this FMU has no clocks") }
             }
             #[unsafe(no_mangle)]
@@ -868,6 +953,7 @@ macro_rules! export_fmu {
                 _c: *mut u64,
                 _r: *mut u64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::unsupported::<M>(i, "fmi3GetShiftFraction", "this FMU has no clocks") }
             }
             #[unsafe(no_mangle)]
@@ -877,6 +963,7 @@ macro_rules! export_fmu {
                 _n: usize,
                 _iv: *const f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(i, "fmi3SetIntervalDecimal", "this FMU has no clocks")
                 }
@@ -889,6 +976,7 @@ macro_rules! export_fmu {
                 _c: *const u64,
                 _r: *const u64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(i, "fmi3SetIntervalFraction", "this FMU has no clocks")
                 }
@@ -900,6 +988,7 @@ macro_rules! export_fmu {
                 _n: usize,
                 _s: *const f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::unsupported::<M>(i, "fmi3SetShiftDecimal", "this FMU has no clocks") }
             }
             #[unsafe(no_mangle)]
@@ -910,10 +999,12 @@ macro_rules! export_fmu {
                 _c: *const u64,
                 _r: *const u64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::unsupported::<M>(i, "fmi3SetShiftFraction", "this FMU has no clocks") }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -932,6 +1023,7 @@ macro_rules! export_fmu {
                 _e: *mut bool,
                 _t: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -942,6 +1034,7 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -957,6 +1050,7 @@ macro_rules! export_fmu {
                 _ev: *mut bool,
                 _term: *mut bool,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -967,6 +1061,7 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3SetTime(i: *mut c_void, _t: f64) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -981,6 +1076,7 @@ macro_rules! export_fmu {
                 _x: *const f64,
                 _n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -995,6 +1091,7 @@ macro_rules! export_fmu {
                 _dx: *mut f64,
                 _n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1009,6 +1106,7 @@ macro_rules! export_fmu {
                 _z: *mut f64,
                 _n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1023,6 +1121,7 @@ macro_rules! export_fmu {
                 _x: *mut f64,
                 _n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1037,6 +1136,7 @@ macro_rules! export_fmu {
                 _x: *mut f64,
                 _n: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1050,6 +1150,7 @@ macro_rules! export_fmu {
                 i: *mut c_void,
                 _n: *mut usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1063,6 +1164,7 @@ macro_rules! export_fmu {
                 i: *mut c_void,
                 _n: *mut usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1073,6 +1175,7 @@ macro_rules! export_fmu {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterStepMode(i: *mut c_void) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::enter_step_mode::<M>(i) }
             }
             #[unsafe(no_mangle)]
@@ -1084,6 +1187,7 @@ macro_rules! export_fmu {
                 _v: *mut f64,
                 _nv: usize,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,
@@ -1103,6 +1207,7 @@ macro_rules! export_fmu {
                 early: *mut bool,
                 last: *mut f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe { f3::do_step::<M>(i, t, h, no_prior, ev, term, early, last) }
             }
             #[unsafe(no_mangle)]
@@ -1111,6 +1216,7 @@ macro_rules! export_fmu {
                 _clock: u32,
                 _t: f64,
             ) -> c_int {
+                // SAFETY: the host's arguments, forwarded unchanged under the same FMI contract.
                 unsafe {
                     f3::unsupported::<M>(
                         i,

@@ -2,15 +2,23 @@
 //! exported (the standard requires all of them, whatever interfaces an FMU supports); the
 //! ones that belong to Model Exchange, Scheduled Execution, clocks, event mode or
 //! configuration mode return `fmi3Error` with a message saying why.
+//!
+//! Every function here is `unsafe` because its pointer arguments come from the host; each
+//! unsafe operation inside sits in its own block with the reason it is sound. The shared
+//! bodies (state machine, checks, variables, FMU state) are in `instance.rs`, `access.rs`
+//! and `fmu_state.rs`, common to both standards.
 
-use crate::guard::{contain, with_instance};
+use crate::access::{get_strings, get_values, set_values};
+use crate::ffi::{out, slice, slice_mut, str_arg};
+use crate::fmu_state::{self, FMI3};
+use crate::guard::{contain, live, with_instance};
 use crate::instance::{
-    Fmi3LogMessage, Instance, Logger, SetValue, Standard, Status, describe_bad_handle, free_handle,
-    instance_mut, new_handle,
+    Fmi3LogMessage, Instance, Logger, SetValue, Standard, Status, free_handle, new_handle,
 };
 use crate::model::{FmuModel, StepResult};
+use crate::states::Call;
 use crate::variables::{Causality, VarType};
-use std::ffi::{CStr, c_char, c_int, c_void};
+use std::ffi::{c_char, c_int, c_void};
 use std::path::PathBuf;
 
 pub type Fmi3Instance = *mut c_void;
@@ -18,44 +26,19 @@ pub type Fmi3Status = c_int;
 
 const SE: Standard = Standard::Fmi3;
 
-unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: caller contract: ptr holds n elements.
-        Some(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
-}
-
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: caller contract: ptr holds n elements.
-        Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
-}
-
-unsafe fn str_arg<'a>(s: *const c_char) -> Option<&'a str> {
-    if s.is_null() {
-        return None;
-    }
-    // SAFETY: caller contract: NUL-terminated.
-    unsafe { CStr::from_ptr(s) }.to_str().ok()
-}
-
 pub fn get_version() -> *const c_char {
     c"3.0".as_ptr()
 }
 
+/// Log through the host's callback before an instance exists.
+///
+/// # Safety
+/// `cb` must be NULL or the host's logger, callable with `env`.
 unsafe fn log_raw(cb: Option<Fmi3LogMessage>, env: *mut c_void, message: &str) {
     if let Some(cb) = cb {
         let msg = std::ffi::CString::new(message.replace('\0', " ")).unwrap_or_default();
-        // SAFETY: host callback, valid strings.
+        // SAFETY: the host's callback (caller contract) with NUL-terminated strings that
+        // outlive the call.
         unsafe {
             cb(
                 env,
@@ -67,8 +50,23 @@ unsafe fn log_raw(cb: Option<Fmi3LogMessage>, env: *mut c_void, message: &str) {
     }
 }
 
+/// Run a call with no pointer arguments but the instance.
+///
 /// # Safety
-/// FMI 3.0 contract for `fmi3InstantiateCoSimulation`.
+/// `instance` is NULL or a handle from [`instantiate_co_simulation`].
+unsafe fn call<M: FmuModel>(
+    instance: Fmi3Instance,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe { with_instance::<M>(instance, SE, function, body) as Fmi3Status }
+}
+
+/// # Safety
+/// FMI 3.0 contract for `fmi3InstantiateCoSimulation`: strings NULL or NUL-terminated;
+/// `log_message` NULL or the host's logger, callable with `instance_environment` until
+/// `fmi3FreeInstance`.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate_co_simulation<M: FmuModel>(
     instance_name: *const c_char,
@@ -84,44 +82,37 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
     log_message: Option<Fmi3LogMessage>,
     _intermediate_update: *mut c_void,
 ) -> Fmi3Instance {
-    contain(
-        "fmi3InstantiateCoSimulation",
-        std::ptr::null_mut(),
-        || unsafe {
-            let Some(name) = str_arg(instance_name).filter(|n| !n.is_empty()) else {
-                log_raw(
-                    log_message,
-                    instance_environment,
-                    "fmi3InstantiateCoSimulation: instanceName is NULL or empty",
-                );
-                return std::ptr::null_mut();
-            };
-            let token = str_arg(instantiation_token);
-            if token != Some(M::INSTANTIATION_TOKEN) {
-                log_raw(
-                    log_message,
-                    instance_environment,
-                    &format!(
-                        "fmi3InstantiateCoSimulation: instantiationToken {:?} does not match this \
-                     binary's {:?} (modelDescription.xml and binary are from different builds)",
-                        token.unwrap_or("<NULL>"),
-                        M::INSTANTIATION_TOKEN
-                    ),
-                );
-                return std::ptr::null_mut();
-            }
-            // resourcePath may be NULL (FMI 3.0 §2.3.1): the model then has no resources.
-            let resource_dir = str_arg(resource_path).map(PathBuf::from);
-            let logger = Logger::Fmi3 {
-                callback: log_message,
-                env: instance_environment,
-            };
-            new_handle(
-                SE,
-                Instance::<M>::new(name, logger, logging_on, resource_dir),
-            )
-        },
-    )
+    contain("fmi3InstantiateCoSimulation", std::ptr::null_mut(), || {
+        let refuse = |message: &str| {
+            // SAFETY: the host's logger and environment (caller contract).
+            unsafe { log_raw(log_message, instance_environment, message) };
+            std::ptr::null_mut()
+        };
+        // SAFETY: instanceName is NULL or a NUL-terminated string (FMI 3.0 contract).
+        let name = unsafe { str_arg(instance_name) };
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return refuse("fmi3InstantiateCoSimulation: instanceName is NULL or empty");
+        };
+        // SAFETY: instantiationToken is NULL or a NUL-terminated string (FMI 3.0 contract).
+        let token = unsafe { str_arg(instantiation_token) };
+        if token != Some(M::INSTANTIATION_TOKEN) {
+            return refuse(&format!(
+                "fmi3InstantiateCoSimulation: instantiationToken {:?} does not match this \
+                 binary's {:?} (modelDescription.xml and binary are from different builds)",
+                token.unwrap_or("<NULL>"),
+                M::INSTANTIATION_TOKEN
+            ));
+        }
+        // resourcePath may be NULL (FMI 3.0 §2.3.1): the model then has no resources.
+        // SAFETY: resourcePath is NULL or a NUL-terminated string (FMI 3.0 contract).
+        let resource = unsafe { str_arg(resource_path) };
+        let logger = Logger::Fmi3 {
+            callback: log_message,
+            env: instance_environment,
+        };
+        let inst = Instance::<M>::new(name, logger, logging_on, resource.map(PathBuf::from));
+        new_handle(SE, inst)
+    })
 }
 
 /// Model Exchange / Scheduled Execution instantiation: not offered; logs why.
@@ -133,27 +124,23 @@ pub unsafe fn instantiate_unsupported<M: FmuModel>(
     log_message: Option<Fmi3LogMessage>,
     env: *mut c_void,
 ) -> Fmi3Instance {
-    unsafe {
-        log_raw(
-            log_message,
-            env,
-            &format!(
-                "{function}: {} offers only the Co-Simulation interface",
-                M::MODEL_IDENTIFIER
-            ),
-        )
-    };
+    let message = format!(
+        "{function}: {} offers only the Co-Simulation interface",
+        M::MODEL_IDENTIFIER
+    );
+    // SAFETY: the host's logger and environment (caller contract).
+    unsafe { log_raw(log_message, env, &message) };
     std::ptr::null_mut()
 }
 
 /// # Safety
 /// `instance` as returned by [`instantiate_co_simulation`] (or NULL).
 pub unsafe fn free_instance<M: FmuModel>(instance: Fmi3Instance) {
-    contain("fmi3FreeInstance", (), || unsafe {
-        if !free_handle::<M>(instance, SE)
-            && let Err(why) = instance_mut::<M>(instance, SE)
-        {
-            describe_bad_handle("fmi3FreeInstance", why);
+    contain("fmi3FreeInstance", (), || {
+        // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+        if !unsafe { free_handle::<M>(instance, SE) } {
+            // SAFETY: as above; only used to explain the refusal.
+            let _ = unsafe { live::<M>(instance, SE, "fmi3FreeInstance") };
         }
     })
 }
@@ -167,36 +154,40 @@ pub unsafe fn unsupported<M: FmuModel>(
     function: &'static str,
     reason: &'static str,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, function, |inst| {
-            inst.fail(&format!("{function}: {reason}"))
-        }) as Fmi3Status
-    }
+    let body = |inst: &mut Instance<M>| inst.fail(&format!("{function}: {reason}"));
+    // SAFETY: forwarded contract.
+    unsafe { call::<M>(instance, function, body) }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `categories` NULL or `n` strings.
 pub unsafe fn set_debug_logging<M: FmuModel>(
     instance: Fmi3Instance,
     logging_on: bool,
     n: usize,
     categories: *const *const c_char,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3SetDebugLogging", |inst| {
-            let Some(cats) = slice(categories, n) else {
-                return inst.fail("fmi3SetDebugLogging: categories is NULL but nCategories > 0");
-            };
-            let mut names = Vec::with_capacity(n);
-            for &p in cats {
-                match str_arg(p) {
-                    Some(s) => names.push(s),
-                    None => return inst.fail("fmi3SetDebugLogging: a category is NULL"),
-                }
+    const F: &str = "fmi3SetDebugLogging";
+    let body = |inst: &mut Instance<M>| {
+        if let Err(s) = inst.require(F, Call::SetDebugLogging) {
+            return s;
+        }
+        // SAFETY: the host passes `n` category pointers (FMI 3.0 contract).
+        let Some(cats) = (unsafe { slice(categories, n) }) else {
+            return inst.fail("fmi3SetDebugLogging: categories is NULL but nCategories > 0");
+        };
+        let mut names = Vec::with_capacity(n);
+        for &p in cats {
+            // SAFETY: each category is NULL or a NUL-terminated string (FMI 3.0 contract).
+            match unsafe { str_arg(p) } {
+                Some(s) => names.push(s),
+                None => return inst.fail("fmi3SetDebugLogging: a category is NULL"),
             }
-            inst.set_debug_logging(logging_on, &names)
-        }) as Fmi3Status
-    }
+        }
+        inst.set_debug_logging(logging_on, &names)
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
@@ -209,119 +200,46 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(
     stop_time_defined: bool,
     stop_time: f64,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3EnterInitializationMode", |inst| {
-            inst.enter_initialization_mode(
-                "fmi3EnterInitializationMode",
-                start_time,
-                stop_time_defined.then_some(stop_time),
-            )
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3EnterInitializationMode";
+    let body = |inst: &mut Instance<M>| {
+        inst.enter_initialization_mode(F, start_time, stop_time_defined.then_some(stop_time))
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
 /// FMI 3.0 contract.
 pub unsafe fn exit_initialization_mode<M: FmuModel>(instance: Fmi3Instance) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3ExitInitializationMode", |inst| {
-            inst.exit_initialization_mode("fmi3ExitInitializationMode")
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3ExitInitializationMode";
+    let body = |inst: &mut Instance<M>| inst.exit_initialization_mode(F);
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
 /// FMI 3.0 contract.
 pub unsafe fn terminate<M: FmuModel>(instance: Fmi3Instance) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3Terminate", |inst| {
-            inst.terminate("fmi3Terminate")
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3Terminate";
+    let body = |inst: &mut Instance<M>| inst.terminate(F);
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
 /// FMI 3.0 contract.
 pub unsafe fn reset<M: FmuModel>(instance: Fmi3Instance) -> Fmi3Status {
-    unsafe { with_instance::<M>(instance, SE, "fmi3Reset", |inst| inst.reset()) as Fmi3Status }
-}
-
-/// Shared body of the scalar getters: checks, then `get` per value reference.
-unsafe fn get_values<M: FmuModel, T>(
-    instance: Fmi3Instance,
-    function: &'static str,
-    vr: *const u32,
-    nvr: usize,
-    values: *mut T,
-    n_values: usize,
-    get: impl Fn(&mut Instance<M>, u32) -> Result<T, Status>,
-) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, function, |inst| {
-            if let Err(s) = inst.begin_get(function) {
-                return s;
-            }
-            if n_values != nvr {
-                return inst.fail(&format!(
-                    "{function}: nValues = {n_values} but nValueReferences = {nvr}; this FMU has only scalar variables"
-                ));
-            }
-            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, nvr)) else {
-                return inst.fail(&format!("{function}: valueReferences or values is NULL"));
-            };
-            for (&r, slot) in vrs.iter().zip(out.iter_mut()) {
-                match get(inst, r) {
-                    Ok(v) => *slot = v,
-                    Err(s) => return s,
-                }
-            }
-            Status::Ok
-        }) as Fmi3Status
-    }
-}
-
-/// Shared body of the scalar setters.
-#[allow(clippy::too_many_arguments)]
-unsafe fn set_values<M: FmuModel, T: Copy>(
-    instance: Fmi3Instance,
-    function: &'static str,
-    vr: *const u32,
-    nvr: usize,
-    values: *const T,
-    n_values: usize,
-    types: &'static [VarType],
-    conv: impl Fn(T) -> Option<SetValue<'static>>,
-) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, function, |inst| {
-            if let Err(s) = inst.require(function, Instance::<M>::SET_MODES) {
-                return s;
-            }
-            if n_values != nvr {
-                return inst.fail(&format!(
-                    "{function}: nValues = {n_values} but nValueReferences = {nvr}; this FMU has only scalar variables"
-                ));
-            }
-            let (Some(vrs), Some(vals)) = (slice(vr, nvr), slice(values, nvr)) else {
-                return inst.fail(&format!("{function}: valueReferences or values is NULL"));
-            };
-            for (&r, &x) in vrs.iter().zip(vals) {
-                let Some(v) = conv(x) else {
-                    return inst.fail(&format!(
-                        "{function}: the value for value reference {r} is NULL or not UTF-8"
-                    ));
-                };
-                if let Err(s) = inst.set_value(function, r, types, v) {
-                    return s;
-                }
-            }
-            Status::Ok
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3Reset";
+    let body = |inst: &mut Instance<M>| match inst.require(F, Call::Reset) {
+        Ok(()) => inst.reset(),
+        Err(s) => s,
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn get_float64<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -329,15 +247,14 @@ pub unsafe fn get_float64<M: FmuModel>(
     v: *mut f64,
     nv: usize,
 ) -> Fmi3Status {
-    unsafe {
-        get_values::<M, f64>(i, "fmi3GetFloat64", vr, nvr, v, nv, |inst, r| {
-            inst.get_f64("fmi3GetFloat64", r)
-        })
-    }
+    const F: &str = "fmi3GetFloat64";
+    let get = |inst: &mut Instance<M>, r| inst.get_f64(F, r);
+    // SAFETY: forwarded contract.
+    unsafe { get_values::<M, f64>(i, SE, F, vr, nvr, v, Some(nv), get) as Fmi3Status }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn get_int32<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -345,17 +262,16 @@ pub unsafe fn get_int32<M: FmuModel>(
     v: *mut i32,
     nv: usize,
 ) -> Fmi3Status {
-    unsafe {
-        get_values::<M, i32>(i, "fmi3GetInt32", vr, nvr, v, nv, |inst, r| {
-            inst.get_i32("fmi3GetInt32", r, &[VarType::Int32])
-        })
-    }
+    const F: &str = "fmi3GetInt32";
+    let get = |inst: &mut Instance<M>, r| inst.get_i32(F, r, &[VarType::Int32]);
+    // SAFETY: forwarded contract.
+    unsafe { get_values::<M, i32>(i, SE, F, vr, nvr, v, Some(nv), get) as Fmi3Status }
 }
 
 /// Enumerations are read with `fmi3GetInt64` (FMI 3.0 §2.4.7.7).
 ///
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn get_int64<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -363,16 +279,15 @@ pub unsafe fn get_int64<M: FmuModel>(
     v: *mut i64,
     nv: usize,
 ) -> Fmi3Status {
-    unsafe {
-        get_values::<M, i64>(i, "fmi3GetInt64", vr, nvr, v, nv, |inst, r| {
-            inst.get_i32("fmi3GetInt64", r, &[VarType::Enumeration])
-                .map(i64::from)
-        })
-    }
+    const F: &str = "fmi3GetInt64";
+    let get =
+        |inst: &mut Instance<M>, r| inst.get_i32(F, r, &[VarType::Enumeration]).map(i64::from);
+    // SAFETY: forwarded contract.
+    unsafe { get_values::<M, i64>(i, SE, F, vr, nvr, v, Some(nv), get) as Fmi3Status }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn get_boolean<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -380,11 +295,10 @@ pub unsafe fn get_boolean<M: FmuModel>(
     v: *mut bool,
     nv: usize,
 ) -> Fmi3Status {
-    unsafe {
-        get_values::<M, bool>(i, "fmi3GetBoolean", vr, nvr, v, nv, |inst, r| {
-            inst.get_bool("fmi3GetBoolean", r)
-        })
-    }
+    const F: &str = "fmi3GetBoolean";
+    let get = |inst: &mut Instance<M>, r| inst.get_bool(F, r);
+    // SAFETY: forwarded contract.
+    unsafe { get_values::<M, bool>(i, SE, F, vr, nvr, v, Some(nv), get) as Fmi3Status }
 }
 
 /// # Safety
@@ -396,62 +310,41 @@ pub unsafe fn get_string<M: FmuModel>(
     values: *mut *const c_char,
     n_values: usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3GetString", |inst| {
-            if let Err(s) = inst.begin_get("fmi3GetString") {
-                return s;
-            }
-            if n_values != nvr {
-                return inst.fail("fmi3GetString: nValues differs from nValueReferences");
-            }
-            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(values, nvr)) else {
-                return inst.fail("fmi3GetString: valueReferences or values is NULL");
-            };
-            let mut strings = Vec::with_capacity(nvr);
-            for &r in vrs {
-                match inst.get_str("fmi3GetString", r) {
-                    Ok(s) => strings.push(s),
-                    Err(s) => return s,
-                }
-            }
-            inst.string_buffer = strings;
-            for (slot, s) in out.iter_mut().zip(&inst.string_buffer) {
-                *slot = s.as_ptr();
-            }
-            Status::Ok
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3GetString";
+    // SAFETY: forwarded contract.
+    unsafe { get_strings::<M>(instance, SE, F, vr, nvr, values, Some(n_values)) as Fmi3Status }
 }
 
 /// A getter or setter for a type this FMU has no variables of: the value reference is
 /// looked up so the message says what it really is.
 ///
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` NULL or `nvr` elements.
 pub unsafe fn access_absent_type<M: FmuModel>(
     instance: Fmi3Instance,
     function: &'static str,
     vr: *const u32,
     nvr: usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, function, |inst| {
-            let Some(vrs) = slice(vr, nvr) else {
-                return inst.fail(&format!("{function}: valueReferences is NULL"));
-            };
-            match vrs.first() {
-                Some(&r) => match inst.lookup(function, r, &[]) {
-                    Err(s) => s,
-                    Ok(_) => unreachable!("no type is expected"),
-                },
-                None => Status::Ok,
-            }
-        }) as Fmi3Status
-    }
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the host passes `nvr` value references (caller contract).
+        let Some(vrs) = (unsafe { slice(vr, nvr) }) else {
+            return inst.fail(&format!("{function}: valueReferences is NULL"));
+        };
+        match vrs.first() {
+            Some(&r) => match inst.lookup(function, r, &[]) {
+                Err(s) => s,
+                Ok(_) => unreachable!("no type is expected"),
+            },
+            None => Status::Ok,
+        }
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, function, body) }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn set_float64<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -459,22 +352,17 @@ pub unsafe fn set_float64<M: FmuModel>(
     v: *const f64,
     nv: usize,
 ) -> Fmi3Status {
+    let conv = |x| Some(SetValue::F64(x));
+    let types = &[VarType::Float64];
+    // SAFETY: forwarded contract.
     unsafe {
-        set_values::<M, f64>(
-            i,
-            "fmi3SetFloat64",
-            vr,
-            nvr,
-            v,
-            nv,
-            &[VarType::Float64],
-            |x| Some(SetValue::F64(x)),
-        )
+        set_values::<M, f64>(i, SE, "fmi3SetFloat64", vr, nvr, v, Some(nv), types, conv)
+            as Fmi3Status
     }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn set_int32<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -482,15 +370,16 @@ pub unsafe fn set_int32<M: FmuModel>(
     v: *const i32,
     nv: usize,
 ) -> Fmi3Status {
+    let conv = |x| Some(SetValue::I32(x));
+    let types = &[VarType::Int32];
+    // SAFETY: forwarded contract.
     unsafe {
-        set_values::<M, i32>(i, "fmi3SetInt32", vr, nvr, v, nv, &[VarType::Int32], |x| {
-            Some(SetValue::I32(x))
-        })
+        set_values::<M, i32>(i, SE, "fmi3SetInt32", vr, nvr, v, Some(nv), types, conv) as Fmi3Status
     }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn set_int64<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -498,24 +387,18 @@ pub unsafe fn set_int64<M: FmuModel>(
     v: *const i64,
     nv: usize,
 ) -> Fmi3Status {
+    // Out-of-i32 values cannot be an item of our enumerations; map them to a value no
+    // enumeration uses so the item check names the variable.
+    let conv = |x: i64| Some(SetValue::I32(i32::try_from(x).unwrap_or(i32::MIN)));
+    let types = &[VarType::Enumeration];
+    // SAFETY: forwarded contract.
     unsafe {
-        set_values::<M, i64>(
-            i,
-            "fmi3SetInt64",
-            vr,
-            nvr,
-            v,
-            nv,
-            &[VarType::Enumeration],
-            // Out-of-i32 values cannot be an item of our enumerations; map them to a value
-            // no enumeration uses so the item check names the variable.
-            |x| Some(SetValue::I32(i32::try_from(x).unwrap_or(i32::MIN))),
-        )
+        set_values::<M, i64>(i, SE, "fmi3SetInt64", vr, nvr, v, Some(nv), types, conv) as Fmi3Status
     }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements.
 pub unsafe fn set_boolean<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -523,22 +406,18 @@ pub unsafe fn set_boolean<M: FmuModel>(
     v: *const bool,
     nv: usize,
 ) -> Fmi3Status {
+    let conv = |x| Some(SetValue::Bool(x));
+    let types = &[VarType::Boolean];
+    // SAFETY: forwarded contract.
     unsafe {
-        set_values::<M, bool>(
-            i,
-            "fmi3SetBoolean",
-            vr,
-            nvr,
-            v,
-            nv,
-            &[VarType::Boolean],
-            |x| Some(SetValue::Bool(x)),
-        )
+        set_values::<M, bool>(i, SE, "fmi3SetBoolean", vr, nvr, v, Some(nv), types, conv)
+            as Fmi3Status
     }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `vr` holds `nvr` and `v` `nv` elements, each string NULL or
+/// NUL-terminated.
 pub unsafe fn set_string<M: FmuModel>(
     i: Fmi3Instance,
     vr: *const u32,
@@ -546,46 +425,40 @@ pub unsafe fn set_string<M: FmuModel>(
     v: *const *const c_char,
     nv: usize,
 ) -> Fmi3Status {
+    // SAFETY: each value is NULL or a NUL-terminated string alive for the call (caller
+    // contract); the setter copies it before returning.
+    let conv = |p| unsafe { str_arg(p) }.map(SetValue::Str);
+    let types = &[VarType::String];
+    // SAFETY: forwarded contract.
     unsafe {
-        set_values::<M, *const c_char>(
-            i,
-            "fmi3SetString",
-            vr,
-            nvr,
-            v,
-            nv,
-            &[VarType::String],
-            |p| str_arg(p).map(SetValue::Str),
-        )
+        set_values::<M, *const c_char>(i, SE, "fmi3SetString", vr, nvr, v, Some(nv), types, conv)
+            as Fmi3Status
     }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: `n` NULL or writable.
 pub unsafe fn get_number_of_variable_dependencies<M: FmuModel>(
     instance: Fmi3Instance,
     vr: u32,
     n: *mut usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(
-            instance,
-            SE,
-            "fmi3GetNumberOfVariableDependencies",
-            |inst| {
-                if n.is_null() {
-                    return inst.fail("fmi3GetNumberOfVariableDependencies: nDependencies is NULL");
-                }
-                match dependencies(inst, "fmi3GetNumberOfVariableDependencies", vr) {
-                    Ok(d) => {
-                        *n = d.len();
-                        Status::Ok
-                    }
-                    Err(s) => s,
-                }
-            },
-        ) as Fmi3Status
-    }
+    const F: &str = "fmi3GetNumberOfVariableDependencies";
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: `n` is the host's output (caller contract).
+        let Some(n) = (unsafe { out(n) }) else {
+            return inst.fail("fmi3GetNumberOfVariableDependencies: nDependencies is NULL");
+        };
+        match dependencies(inst, F, vr) {
+            Ok(d) => {
+                *n = d.len();
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 fn dependencies<M: FmuModel>(
@@ -609,7 +482,7 @@ fn dependencies<M: FmuModel>(
 }
 
 /// # Safety
-/// FMI 3.0 contract: the arrays hold `n` elements.
+/// FMI 3.0 contract: the arrays NULL or holding `n` writable elements.
 pub unsafe fn get_variable_dependencies<M: FmuModel>(
     instance: Fmi3Instance,
     dependent: u32,
@@ -619,39 +492,43 @@ pub unsafe fn get_variable_dependencies<M: FmuModel>(
     dependency_kinds: *mut c_int,
     n: usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3GetVariableDependencies", |inst| {
-            let deps = match dependencies(inst, "fmi3GetVariableDependencies", dependent) {
-                Ok(d) => d,
-                Err(s) => return s,
-            };
-            if n != deps.len() {
-                return inst.fail(&format!(
-                    "fmi3GetVariableDependencies: nDependencies = {n}, but the variable has {}",
-                    deps.len()
-                ));
-            }
-            let (Some(ed), Some(ind), Some(ei), Some(kinds)) = (
-                slice_mut(element_indices_of_dependent, n),
-                slice_mut(independents, n),
-                slice_mut(element_indices_of_independents, n),
-                slice_mut(dependency_kinds, n),
-            ) else {
-                return inst.fail("fmi3GetVariableDependencies: an output array is NULL");
-            };
-            for k in 0..n {
-                ed[k] = 0;
-                ind[k] = deps[k];
-                ei[k] = 0;
-                kinds[k] = 5; // fmi3Dependent
-            }
-            Status::Ok
-        }) as Fmi3Status
-    }
+    const F: &str = "fmi3GetVariableDependencies";
+    let body = |inst: &mut Instance<M>| {
+        let deps = match dependencies(inst, F, dependent) {
+            Ok(d) => d,
+            Err(s) => return s,
+        };
+        if n != deps.len() {
+            return inst.fail(&format!(
+                "fmi3GetVariableDependencies: nDependencies = {n}, but the variable has {}",
+                deps.len()
+            ));
+        }
+        // SAFETY: each output array holds `n` writable elements (caller contract).
+        let ed = unsafe { slice_mut(element_indices_of_dependent, n) };
+        // SAFETY: as above.
+        let ind = unsafe { slice_mut(independents, n) };
+        // SAFETY: as above.
+        let ei = unsafe { slice_mut(element_indices_of_independents, n) };
+        // SAFETY: as above.
+        let kinds = unsafe { slice_mut(dependency_kinds, n) };
+        let (Some(ed), Some(ind), Some(ei), Some(kinds)) = (ed, ind, ei, kinds) else {
+            return inst.fail("fmi3GetVariableDependencies: an output array is NULL");
+        };
+        for k in 0..n {
+            ed[k] = 0;
+            ind[k] = deps[k];
+            ei[k] = 0;
+            kinds[k] = 5; // fmi3Dependent
+        }
+        Status::Ok
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
-/// FMI 3.0 contract.
+/// FMI 3.0 contract: the four outputs NULL or writable.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn do_step<M: FmuModel>(
     instance: Fmi3Instance,
@@ -663,30 +540,34 @@ pub unsafe fn do_step<M: FmuModel>(
     early_return: *mut bool,
     last_successful_time: *mut f64,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3DoStep", |inst| {
-            if event_handling_needed.is_null()
-                || terminate_simulation.is_null()
-                || early_return.is_null()
-                || last_successful_time.is_null()
-            {
-                return inst.fail(
-                    "fmi3DoStep: eventHandlingNeeded, terminateSimulation, earlyReturn and \
-                     lastSuccessfulTime must not be NULL",
-                );
-            }
-            let (status, result) = inst.do_step(
-                "fmi3DoStep",
-                current_communication_point,
-                communication_step_size,
+    const F: &str = "fmi3DoStep";
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: the host's output flag (caller contract).
+        let event = unsafe { out(event_handling_needed) };
+        // SAFETY: as above.
+        let terminate = unsafe { out(terminate_simulation) };
+        // SAFETY: as above.
+        let early = unsafe { out(early_return) };
+        // SAFETY: the host's output time (caller contract).
+        let last = unsafe { out(last_successful_time) };
+        let (Some(event), Some(terminate), Some(early), Some(last)) =
+            (event, terminate, early, last)
+        else {
+            return inst.fail(
+                "fmi3DoStep: eventHandlingNeeded, terminateSimulation, earlyReturn and \
+                 lastSuccessfulTime must not be NULL",
             );
-            *event_handling_needed = false;
-            *early_return = false;
-            *terminate_simulation = result == StepResult::Terminate;
-            *last_successful_time = inst.time;
-            status
-        }) as Fmi3Status
-    }
+        };
+        let (status, result) =
+            inst.do_step(F, current_communication_point, communication_step_size);
+        *event = false;
+        *early = false;
+        *terminate = result == StepResult::Terminate;
+        *last = inst.time;
+        status
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, F, body) }
 }
 
 /// # Safety
@@ -695,37 +576,15 @@ pub unsafe fn get_fmu_state<M: FmuModel>(
     instance: Fmi3Instance,
     state: *mut *mut c_void,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3GetFMUState", |inst| {
-            if let Err(s) = inst.require("fmi3GetFMUState", Instance::<M>::STATE_MODES) {
-                return s;
-            }
-            if state.is_null() {
-                return inst.fail("fmi3GetFMUState: FMUState is NULL");
-            }
-            inst.save_state(&mut *state);
-            Status::Ok
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::get::<M>(instance, &FMI3, state) as Fmi3Status }
 }
 
 /// # Safety
 /// FMI 3.0 contract.
 pub unsafe fn set_fmu_state<M: FmuModel>(instance: Fmi3Instance, state: *mut c_void) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3SetFMUState", |inst| {
-            if let Err(s) = inst.require("fmi3SetFMUState", Instance::<M>::STATE_MODES) {
-                return s;
-            }
-            match inst.state_ref("fmi3SetFMUState", state) {
-                Ok(s) => {
-                    inst.restore_state(s);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::set::<M>(instance, &FMI3, state) as Fmi3Status }
 }
 
 /// # Safety
@@ -734,14 +593,8 @@ pub unsafe fn free_fmu_state<M: FmuModel>(
     instance: Fmi3Instance,
     state: *mut *mut c_void,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3FreeFMUState", |inst| {
-            if state.is_null() {
-                return inst.fail("fmi3FreeFMUState: FMUState is NULL");
-            }
-            inst.free_state("fmi3FreeFMUState", &mut *state)
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::free::<M>(instance, &FMI3, state) as Fmi3Status }
 }
 
 /// # Safety
@@ -751,24 +604,8 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     state: *mut c_void,
     size: *mut usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3SerializedFMUStateSize", |inst| {
-            if size.is_null() {
-                return inst.fail("fmi3SerializedFMUStateSize: size is NULL");
-            }
-            let s = match inst.state_ref("fmi3SerializedFMUStateSize", state) {
-                Ok(s) => s,
-                Err(st) => return st,
-            };
-            match inst.serialize_state(s) {
-                Ok(b) => {
-                    *size = b.len();
-                    Status::Ok
-                }
-                Err(e) => inst.fail(&format!("fmi3SerializedFMUStateSize: {e}")),
-            }
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::serialized_size::<M>(instance, &FMI3, state, size) as Fmi3Status }
 }
 
 /// # Safety
@@ -779,29 +616,8 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
     bytes: *mut u8,
     size: usize,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3SerializeFMUState", |inst| {
-            let s = match inst.state_ref("fmi3SerializeFMUState", state) {
-                Ok(s) => s,
-                Err(st) => return st,
-            };
-            let data = match inst.serialize_state(s) {
-                Ok(d) => d,
-                Err(e) => return inst.fail(&format!("fmi3SerializeFMUState: {e}")),
-            };
-            if data.len() > size {
-                return inst.fail(&format!(
-                    "fmi3SerializeFMUState: buffer of {size} bytes is smaller than the state ({} bytes)",
-                    data.len()
-                ));
-            }
-            let Some(out) = slice_mut(bytes, data.len()) else {
-                return inst.fail("fmi3SerializeFMUState: serializedState is NULL");
-            };
-            out.copy_from_slice(&data);
-            Status::Ok
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::serialize::<M>(instance, &FMI3, state, bytes, size) as Fmi3Status }
 }
 
 /// # Safety
@@ -812,23 +628,8 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     size: usize,
     state: *mut *mut c_void,
 ) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3DeserializeFMUState", |inst| {
-            if state.is_null() {
-                return inst.fail("fmi3DeserializeFMUState: FMUState is NULL");
-            }
-            let Some(data) = slice(bytes, size) else {
-                return inst.fail("fmi3DeserializeFMUState: serializedState is NULL");
-            };
-            match inst.deserialize_state(data) {
-                Ok(s) => {
-                    *state = Instance::<M>::boxed_state(s);
-                    Status::Ok
-                }
-                Err(e) => inst.fail(&format!("fmi3DeserializeFMUState: {e}")),
-            }
-        }) as Fmi3Status
-    }
+    // SAFETY: forwarded contract.
+    unsafe { fmu_state::deserialize::<M>(instance, &FMI3, bytes, size, state) as Fmi3Status }
 }
 
 /// `fmi3EnterStepMode` is only legal from Event Mode, which this FMU never enters
@@ -837,14 +638,14 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
 /// # Safety
 /// FMI 3.0 contract.
 pub unsafe fn enter_step_mode<M: FmuModel>(instance: Fmi3Instance) -> Fmi3Status {
-    unsafe {
-        with_instance::<M>(instance, SE, "fmi3EnterStepMode", |inst| {
-            let mode = inst.mode;
-            inst.fail(&format!(
-                "fmi3EnterStepMode is only allowed in Event Mode, which this FMU does not have \
-                 (hasEventMode=\"false\"); the instance is in {} and steps without it",
-                mode.name()
-            ))
-        }) as Fmi3Status
-    }
+    let body = |inst: &mut Instance<M>| {
+        let mode = inst.mode;
+        inst.fail(&format!(
+            "fmi3EnterStepMode is only allowed in Event Mode, which this FMU does not have \
+             (hasEventMode=\"false\"); the instance is in {} and steps without it",
+            mode.name()
+        ))
+    };
+    // SAFETY: `instance` is NULL or a handle from instantiate (caller contract).
+    unsafe { call::<M>(instance, "fmi3EnterStepMode", body) }
 }

@@ -1,4 +1,5 @@
-//! Panic containment: no panic may unwind into the host.
+//! Panic containment and handle resolution: no panic may unwind into the host, and no call
+//! touches an instance through a pointer that is not a live instance of this model.
 
 use crate::instance::{Instance, Standard, Status, describe_bad_handle, instance_mut};
 use crate::model::FmuModel;
@@ -15,36 +16,41 @@ pub(crate) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// Run `body` on the live instance behind `ptr`, converting a bad handle or a panic into
-/// `Error`. After a panic the instance is in the Error state and the panic is logged.
+/// The live instance behind a host pointer, or `None` after explaining on stderr why the
+/// pointer was refused (NULL, freed, another model's or another standard's).
 ///
 /// # Safety
-/// `ptr` must be NULL or a pointer made by this crate's instantiate functions.
-pub(crate) unsafe fn with_instance<M: FmuModel>(
+/// `ptr` must be NULL or a pointer made by this crate's instantiate functions for `M`
+/// (freed or not), and no other reference to that instance may be alive.
+pub(crate) unsafe fn live<'a, M: FmuModel>(
     ptr: *mut c_void,
     standard: Standard,
     function: &'static str,
-    body: impl FnOnce(&mut Instance<M>) -> Status,
-) -> Status {
+) -> Option<&'a mut Instance<M>> {
     // SAFETY: forwarded contract.
-    let instance = match unsafe { instance_mut::<M>(ptr, standard) } {
-        Ok(i) => i,
+    match unsafe { instance_mut::<M>(ptr, standard) } {
+        Ok(inst) => Some(inst),
         Err(why) => {
             describe_bad_handle(function, why);
-            return Status::Error;
+            None
         }
-    };
-    let raw: *mut Instance<M> = instance;
-    match catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: raw comes from the &mut above, which is not used while this runs.
-        let inst = unsafe { &mut *raw };
+    }
+}
+
+/// Run `body` on a live instance with the call traced and any panic turned into `Error`:
+/// after a panic the instance is in the Error state and the panic message is logged.
+pub(crate) fn guarded<M: FmuModel>(
+    inst: &mut Instance<M>,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Status {
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
         inst.trace(|| function.to_owned());
         body(inst)
-    })) {
+    }));
+    match outcome {
         Ok(status) => status,
         Err(payload) => {
-            // SAFETY: the closure (and its borrow) is gone; the instance memory is intact.
-            let inst = unsafe { &mut *raw };
             let text = panic_text(payload.as_ref());
             inst.fail(&format!(
                 "{function}: internal error (panic: {text}); the instance is unusable until reset"
@@ -53,7 +59,24 @@ pub(crate) unsafe fn with_instance<M: FmuModel>(
     }
 }
 
-/// Like [`with_instance`] for functions with no instance (GetVersion) or no status.
+/// [`live`] then [`guarded`]: `Error` for a refused pointer.
+///
+/// # Safety
+/// As [`live`].
+pub(crate) unsafe fn with_instance<M: FmuModel>(
+    ptr: *mut c_void,
+    standard: Standard,
+    function: &'static str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Status {
+    // SAFETY: forwarded contract.
+    match unsafe { live::<M>(ptr, standard, function) } {
+        Some(inst) => guarded(inst, function, body),
+        None => Status::Error,
+    }
+}
+
+/// Like [`guarded`] for functions with no instance (GetVersion) or no status.
 pub(crate) fn contain<T>(function: &'static str, fallback: T, body: impl FnOnce() -> T) -> T {
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(v) => v,

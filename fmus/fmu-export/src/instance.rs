@@ -2,7 +2,8 @@
 //! checks, stepping, FMU state, and logging. `fmi2.rs` and `fmi3.rs` translate the C calls
 //! of each standard onto these methods.
 
-use crate::model::{Context, FmuModel, LogCategory, StepResult};
+use crate::model::{Context, FmuModel, LogCategory, ModelError, StepResult};
+use crate::states::{Call, allowed_modes};
 use crate::variables::{Access, Causality, Initial, VarType, Variability, Variable};
 use serde::{Deserialize, Serialize};
 use std::ffi::{CString, c_char, c_int, c_void};
@@ -174,26 +175,33 @@ impl<M: FmuModel> Instance<M> {
             Logger::Fmi2 { .. } => c_string(&message.replace('%', "%%")),
             Logger::Fmi3 { .. } => c_string(message),
         };
-        // SAFETY: the callbacks and environments are the host's, given at instantiation and
-        // valid until FreeInstance by the standard's contract; the strings outlive the call.
-        unsafe {
-            match self.logger {
-                Logger::Fmi2 {
-                    callback: Some(cb),
-                    env,
-                } => cb(
-                    env,
-                    self.instance_name_c.as_ptr(),
-                    status as c_int,
-                    cat.as_ptr(),
-                    msg.as_ptr(),
-                ),
-                Logger::Fmi3 {
-                    callback: Some(cb),
-                    env,
-                } => cb(env, status as c_int, cat.as_ptr(), msg.as_ptr()),
-                _ => {}
+        match self.logger {
+            Logger::Fmi2 {
+                callback: Some(cb),
+                env,
+            } => {
+                // SAFETY: the host's callback and environment, given at instantiation and
+                // valid until FreeInstance (FMI 2.0 §2.1.5); the strings outlive the call
+                // and the message is a format without conversions (`%` doubled).
+                unsafe {
+                    cb(
+                        env,
+                        self.instance_name_c.as_ptr(),
+                        status as c_int,
+                        cat.as_ptr(),
+                        msg.as_ptr(),
+                    )
+                }
             }
+            Logger::Fmi3 {
+                callback: Some(cb),
+                env,
+            } => {
+                // SAFETY: the host's callback and environment, given at instantiation and
+                // valid until FreeInstance (FMI 3.0 §2.3.1); the strings outlive the call.
+                unsafe { cb(env, status as c_int, cat.as_ptr(), msg.as_ptr()) }
+            }
+            _ => {}
         }
     }
 
@@ -251,8 +259,10 @@ impl<M: FmuModel> Instance<M> {
 
     // ---------------------------------------------------------------- state machine
 
-    /// Check the call is legal in the current mode; otherwise log why and enter Error.
-    pub fn require(&mut self, function: &str, allowed: &[Mode]) -> Result<(), Status> {
+    /// Check the call is legal in the current mode (the one table, [`crate::states`]);
+    /// otherwise log why and enter Error.
+    pub fn require(&mut self, function: &str, call: Call) -> Result<(), Status> {
+        let allowed = allowed_modes(call);
         if allowed.contains(&self.mode) {
             return Ok(());
         }
@@ -282,7 +292,7 @@ impl<M: FmuModel> Instance<M> {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Status {
-        if let Err(s) = self.require(function, &[Mode::Instantiated]) {
+        if let Err(s) = self.require(function, Call::EnterInitializationMode) {
             return s;
         }
         if !start_time.is_finite() {
@@ -305,10 +315,10 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self, function: &str) -> Status {
-        if let Err(s) = self.require(function, &[Mode::InitializationMode]) {
+        if let Err(s) = self.require(function, Call::ExitInitializationMode) {
             return s;
         }
-        if let Err(msg) = self.check_parameter_ranges() {
+        if let Err(msg) = check_parameter_ranges(&self.model) {
             return self.fail(&format!("{function}: {msg}"));
         }
         if let Err(e) = self.model.validate() {
@@ -326,28 +336,8 @@ impl<M: FmuModel> Instance<M> {
         status
     }
 
-    /// Declared min/max of every Float64 parameter, checked at the end of initialization
-    /// (inputs are checked when they are set).
-    fn check_parameter_ranges(&self) -> Result<(), String> {
-        for v in M::variables() {
-            if v.causality != Causality::Parameter {
-                continue;
-            }
-            if let Access::Float64 { get, .. } = v.access {
-                check_range(v, get(&self.model))?;
-            }
-            if let Access::Enumeration { ty, get, .. } = v.access {
-                let value = get(&self.model);
-                if !ty.contains(value) {
-                    return Err(enum_error(v, ty, value));
-                }
-            }
-        }
-        Ok(())
-    }
-
     pub fn do_step(&mut self, function: &str, t: f64, h: f64) -> (Status, StepResult) {
-        if let Err(s) = self.require(function, &[Mode::StepMode]) {
+        if let Err(s) = self.require(function, Call::DoStep) {
             return (s, StepResult::Discard);
         }
         if h.is_nan() || h <= 0.0 || !h.is_finite() {
@@ -371,15 +361,22 @@ impl<M: FmuModel> Instance<M> {
         let (model, mut ctx) = self.context_parts();
         let result = model.do_step(&mut ctx, t, h);
         let status = self.flush_messages();
+        let result = match result {
+            Ok(r @ (StepResult::Complete | StepResult::Terminate)) => {
+                self.check_outputs(t + h).map(|()| r)
+            }
+            other => other,
+        };
         match result {
             Ok(StepResult::Complete) => {
                 self.time = t + h;
-                self.dirty = true;
+                // check_outputs just brought the outputs up to date.
+                self.dirty = false;
                 (status, StepResult::Complete)
             }
             Ok(StepResult::Terminate) => {
                 self.time = t + h;
-                self.dirty = true;
+                self.dirty = false;
                 self.terminate_requested = true;
                 self.log(
                     Status::Ok,
@@ -400,11 +397,23 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// Bring the outputs up to date after a step and refuse to hand out a non-finite one:
+    /// a NaN or an overflow is a model failure the host must hear about (as Error, naming
+    /// the variable), not a number to pass on.
+    fn check_outputs(&mut self, end_time: f64) -> Result<(), ModelError> {
+        self.model.update_outputs();
+        match first_non_finite_output(&self.model) {
+            None => Ok(()),
+            Some((name, x)) => Err(ModelError::Failed(format!(
+                "output `{name}` = {x} is not finite after the step to t = {}; the inputs or \
+                 parameters drive the model outside the range its numbers can represent",
+                end_time
+            ))),
+        }
+    }
+
     pub fn terminate(&mut self, function: &str) -> Status {
-        if let Err(s) = self.require(
-            function,
-            &[Mode::InitializationMode, Mode::StepMode, Mode::StepFailed],
-        ) {
+        if let Err(s) = self.require(function, Call::Terminate) {
             return s;
         }
         self.mode = Mode::Terminated;
@@ -429,18 +438,9 @@ impl<M: FmuModel> Instance<M> {
         M::variables().get(i as usize)
     }
 
-    /// Modes in which variables may be read.
-    pub const GET_MODES: &'static [Mode] = &[
-        Mode::InitializationMode,
-        Mode::StepMode,
-        Mode::StepFailed,
-        Mode::Terminated,
-        Mode::Error,
-    ];
-
     /// Prepare a get call: check the mode and bring the outputs up to date.
     pub fn begin_get(&mut self, function: &str) -> Result<(), Status> {
-        self.require(function, Self::GET_MODES)?;
+        self.require(function, Call::GetVariable)?;
         if self.dirty && self.mode != Mode::Error {
             self.model.update_outputs();
             self.dirty = false;
@@ -526,9 +526,6 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    pub const SET_MODES: &'static [Mode] =
-        &[Mode::Instantiated, Mode::InitializationMode, Mode::StepMode];
-
     /// Write one value, with every check the standard and the model ask for.
     pub fn set_value(
         &mut self,
@@ -603,6 +600,69 @@ impl<M: FmuModel> Instance<M> {
         }
         Ok(())
     }
+}
+
+/// Declared min/max of every Float64 parameter and the items of every enumeration
+/// parameter, checked at the end of initialization and on a deserialized state (inputs
+/// are checked when they are set).
+fn check_parameter_ranges<M: FmuModel>(model: &M) -> Result<(), String> {
+    for v in M::variables() {
+        if v.causality != Causality::Parameter {
+            continue;
+        }
+        if let Access::Float64 { get, .. } = v.access {
+            check_range(v, get(model))?;
+        }
+        if let Access::Enumeration { ty, get, .. } = v.access {
+            let value = get(model);
+            if !ty.contains(value) {
+                return Err(enum_error(v, ty, value));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The first Float64 output (in table order) that is NaN or infinite.
+fn first_non_finite_output<M: FmuModel>(model: &M) -> Option<(&'static str, f64)> {
+    M::variables().iter().find_map(|v| match v.access {
+        Access::Float64 { get, .. } if v.causality == Causality::Output => {
+            let x = get(model);
+            (!x.is_finite()).then_some((v.name, x))
+        }
+        _ => None,
+    })
+}
+
+/// What a deserialized state must satisfy before it may be restored: everything
+/// `ExitInitializationMode` checks on parameters (for a state saved after initialization),
+/// declared input ranges, finite values, and the model's own [`FmuModel::validate_state`].
+fn check_restored_state<M: FmuModel>(s: &SavedState<M>) -> Result<(), String> {
+    if !s.time.is_finite() {
+        return Err(format!("time = {} is not finite", s.time));
+    }
+    let initialized = matches!(s.mode, Mode::StepMode | Mode::StepFailed | Mode::Terminated);
+    if initialized {
+        check_parameter_ranges(&s.model)?;
+        s.model.validate().map_err(|e| e.to_string())?;
+    }
+    if s.mode != Mode::Error {
+        for v in M::variables() {
+            if let Access::Float64 { get, .. } = v.access {
+                let x = get(&s.model);
+                if !x.is_finite() {
+                    return Err(format!("`{}` = {x} is not finite", v.name));
+                }
+                if v.causality == Causality::Input {
+                    check_range(v, x)?;
+                }
+            }
+        }
+    }
+    if initialized {
+        s.model.validate_state().map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 fn check_range<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
@@ -739,7 +799,25 @@ pub(crate) fn describe_bad_handle(function: &str, why: BadHandle) {
 
 const STATE_MAGIC: u64 = 0x4558_4F53_5441_5445; // "EXOSTATE"
 const STATE_FREED: u64 = 0x5354_4154_4546_5245;
-const STATE_FORMAT: u32 = 1;
+/// Format 2: header, postcard body, CRC-32 of header and body (format 1 had no checksum).
+const STATE_FORMAT: u32 = 2;
+const STATE_HEADER: usize = 20;
+const STATE_TRAILER: usize = 4;
+
+/// CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320). A CRC detects every single-bit
+/// and every burst error up to 32 bits, which a hash such as FNV does not guarantee; a
+/// serialized state is small, so the bitwise form is fast enough (≈ 1 µs for 200 bytes).
+pub(crate) fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            let mask = (crc & 1).wrapping_neg();
+            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+        }
+    }
+    !crc
+}
 
 /// A saved FMU state (`fmi2FMUstate` / `fmi3FMUState`).
 pub(crate) struct SavedState<M: FmuModel> {
@@ -776,16 +854,6 @@ pub(crate) fn state_tag<M: FmuModel>() -> u64 {
 }
 
 impl<M: FmuModel> Instance<M> {
-    /// Modes in which FMU states may be got, set, freed and (de)serialized.
-    pub const STATE_MODES: &'static [Mode] = &[
-        Mode::Instantiated,
-        Mode::InitializationMode,
-        Mode::StepMode,
-        Mode::StepFailed,
-        Mode::Terminated,
-        Mode::Error,
-    ];
-
     /// Save into `*slot`: a new state, or overwrite the one already there (FMI 2.0 allows
     /// passing a previous state for reuse).
     ///
@@ -872,23 +940,33 @@ impl<M: FmuModel> Instance<M> {
         };
         let body = postcard::to_allocvec(&payload).map_err(|e| e.to_string())?;
         bytes.extend_from_slice(&body);
+        let crc = crc32(&bytes);
+        bytes.extend_from_slice(&crc.to_le_bytes());
         Ok(bytes)
     }
 
+    /// Read a serialized state back: header (magic, format, build tag), checksum, body,
+    /// then every check `ExitInitializationMode` makes (see `check_restored_state`), so a
+    /// corrupted or forged state is refused here, not misread or run.
     pub fn deserialize_state(&self, bytes: &[u8]) -> Result<SavedState<M>, String> {
-        if bytes.len() < 20 {
+        if bytes.len() < STATE_HEADER + STATE_TRAILER {
             return Err(format!(
                 "serialized state of {} bytes is too short to be an exocosim FMU state",
                 bytes.len()
             ));
         }
-        let magic = u64::from_le_bytes(bytes[0..8].try_into().expect("8 bytes"));
-        let format = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        let tag = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        let field = |range: std::ops::Range<usize>| {
+            let mut b = [0u8; 8];
+            b[..range.len()].copy_from_slice(&bytes[range]);
+            u64::from_le_bytes(b)
+        };
+        let magic = field(0..8);
+        let format = field(8..12);
+        let tag = field(12..20);
         if magic != STATE_MAGIC {
             return Err("the bytes are not an exocosim FMU state".into());
         }
-        if format != STATE_FORMAT {
+        if format != u64::from(STATE_FORMAT) {
             return Err(format!(
                 "serialized state format {format} is not the supported format {STATE_FORMAT}"
             ));
@@ -901,15 +979,35 @@ impl<M: FmuModel> Instance<M> {
                 state_tag::<M>()
             ));
         }
-        let payload: SerializedState<M> =
-            postcard::from_bytes(&bytes[20..]).map_err(|e| format!("corrupt FMU state: {e}"))?;
-        Ok(SavedState {
+        let (covered, trailer) = bytes.split_at(bytes.len() - STATE_TRAILER);
+        let stored = field(bytes.len() - STATE_TRAILER..bytes.len());
+        let computed = crc32(covered);
+        if stored != u64::from(computed) {
+            return Err(format!(
+                "corrupt FMU state: checksum {stored:08x} does not match the content ({computed:08x}); \
+                 the {} bytes were changed after serialization",
+                bytes.len()
+            ));
+        }
+        debug_assert_eq!(trailer.len(), STATE_TRAILER);
+        let (payload, rest): (SerializedState<M>, _) =
+            postcard::take_from_bytes(&covered[STATE_HEADER..])
+                .map_err(|e| format!("corrupt FMU state: {e}"))?;
+        if !rest.is_empty() {
+            return Err(format!(
+                "corrupt FMU state: {} bytes after the end of the state",
+                rest.len()
+            ));
+        }
+        let state = SavedState {
             magic: STATE_MAGIC,
             model: payload.model,
             time: payload.time,
             mode: payload.mode,
             dirty: payload.dirty,
-        })
+        };
+        check_restored_state(&state).map_err(|e| format!("invalid FMU state: {e}"))?;
+        Ok(state)
     }
 
     pub fn boxed_state(state: SavedState<M>) -> *mut c_void {

@@ -14,31 +14,52 @@
 //! - handle validation: NULL, freed (a second `FreeInstance`) and foreign pointers are
 //!   refused without touching freed memory;
 //! - logging through the host callback with the declared categories and `SetDebugLogging`;
+//! - the state machine as one table of allowed states per call (`states.rs`), checked in
+//!   one place;
 //! - value checks: NaN/inf on any Float64, declared ranges on inputs at set time and on
-//!   parameters at `ExitInitializationMode`, then the model's own `validate`;
-//! - FMU state get/set/free and serialization with a build tag, so a state from another
-//!   build is rejected, not misread;
+//!   parameters at `ExitInitializationMode`, then the model's own `validate`; after every
+//!   step, every Float64 output must be finite (else Error naming the first that is not);
+//! - FMU state get/set/free and serialization, written once for both standards
+//!   (`fmu_state.rs`): a serialized state carries a build tag (a state from another build is
+//!   rejected, not misread) and a CRC-32 (a corrupted one is rejected), and a deserialized
+//!   state passes every check `ExitInitializationMode` makes before it can be restored;
 //! - modelDescription.xml and documentation generation ([`xml`]).
 //!
 //! Error policy: every call that returns Error puts the instance in the Error state (both
 //! standards say the simulation must not go on after Error); from there only getters (for
 //! debugging), FMU-state calls, `Reset` and `FreeInstance` are accepted.
 
+// Every unsafe operation (all of them are at the FFI boundary) sits in its own block with a
+// `// SAFETY:` comment saying why the host's pointer satisfies the operation's contract.
+#![deny(
+    clippy::undocumented_unsafe_blocks,
+    clippy::multiple_unsafe_ops_per_block
+)]
+
+mod access;
 mod export;
+mod ffi;
 pub mod fmi2;
 pub mod fmi3;
+mod fmu_state;
 mod guard;
 pub mod instance;
 pub mod model;
+#[cfg(feature = "testing")]
 pub mod reference;
+mod states;
 pub mod variables;
 pub mod xml;
 
+/// The FMI vocabulary shared with the master's importer.
+pub use fmi_schema;
 pub use instance::{Status, TIME_VR};
 pub use model::{
     Context, DefaultExperiment, FmuModel, LogCategory, ModelError, ParamError, StepResult,
 };
-pub use variables::{Access, Causality, EnumType, Initial, VarType, Variability, Variable};
+pub use variables::{
+    Access, Causality, EnumItems, EnumType, Initial, VarType, Variability, Variable,
+};
 
 /// Write every `Some` override into `params` through the matching field accessor.
 pub fn apply_overrides<P>(

@@ -13,6 +13,28 @@ pub struct ParamError {
     pub allowed: String,
 }
 
+impl ParamError {
+    pub fn new(name: &'static str, value: f64, allowed: impl Into<String>) -> Self {
+        ParamError {
+            name,
+            value,
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// Convert a physics crate's parameter error — any struct with the fields `name:
+/// &'static str`, `value: f64` and `allowed: String`, such as `sea_physics::ParamError` —
+/// into the export layer's [`ParamError`]: `.map_err(|e| fmu_export::param_error!(e))`.
+/// One helper for every model crate (the physics crates stay free of FMI types).
+#[macro_export]
+macro_rules! param_error {
+    ($e:expr) => {{
+        let e = $e;
+        $crate::ParamError::new(e.name, e.value, e.allowed)
+    }};
+}
+
 /// A failure inside the model (not a misuse of the FMI API).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
@@ -151,6 +173,15 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     /// Check every parameter; called at `ExitInitializationMode` and after a tunable
     /// parameter is set. Name the offending variable and its allowed range.
     fn validate(&self) -> Result<(), ParamError>;
+
+    /// Check what [`FmuModel::validate`] cannot see in a state read back by
+    /// `DeserializeFMUState` (saved after initialization): e.g. that the physics component
+    /// was built from the parameters the model declares. The export layer has already
+    /// checked the checksum, every declared range, finiteness and `validate`. Default:
+    /// nothing more to check.
+    fn validate_state(&self) -> Result<(), ModelError> {
+        Ok(())
+    }
 
     /// Called once at `ExitInitializationMode`, after `validate`, to derive the internal
     /// state from the parameters (e.g. load a resource file, set initial angles).

@@ -5,69 +5,9 @@
 //! function pointers into the model struct, so the model never sees a raw pointer and the
 //! export layer never needs to know the model's fields.
 
-/// FMI causality.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-impl Causality {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-            Causality::Independent => "independent",
-        }
-    }
-}
-
-/// FMI variability.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// FMI `initial` attribute.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-impl Initial {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Approx => "approx",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
+// Causality, variability and initial are the FMI vocabulary shared with the master's
+// importer: one definition, one spelling (crate `fmi-schema`).
+pub use fmi_schema::{Causality, Initial, Variability};
 
 /// An enumeration type, emitted under `<TypeDefinitions>`.
 #[derive(Debug)]
@@ -81,6 +21,38 @@ pub struct EnumType {
 impl EnumType {
     pub fn contains(&self, value: i32) -> bool {
         self.items.iter().any(|(_, v, _)| *v == value)
+    }
+}
+
+/// A Rust enum offered as an FMI enumeration: its [`EnumType`] and the variant behind each
+/// item, in the same order. The model stores the enum itself (no `i32` with a fallback);
+/// the variable's getter is `|m| ITEMS.value_of(m.field)` and its setter
+/// `|m, v| if let Some(x) = ITEMS.from_value(v) { m.field = x }` — the export layer refuses
+/// a value that is not an item before the setter runs, so `from_value` is always `Some`
+/// there.
+pub struct EnumItems<T: 'static> {
+    pub ty: EnumType,
+    /// `variants[i]` is the item `ty.items[i]`.
+    pub variants: &'static [T],
+}
+
+impl<T: Copy + PartialEq + 'static> EnumItems<T> {
+    /// The FMI value of a variant (0, which no item uses, for a variant missing from the
+    /// table — a table error the modelDescription test would show as an invalid start).
+    pub fn value_of(&self, variant: T) -> i32 {
+        self.variants
+            .iter()
+            .position(|v| *v == variant)
+            .map_or(0, |i| self.ty.items[i].1)
+    }
+
+    /// The variant of an FMI value, `None` if no item has it.
+    pub fn from_value(&self, value: i32) -> Option<T> {
+        self.ty
+            .items
+            .iter()
+            .position(|(_, v, _)| *v == value)
+            .and_then(|i| self.variants.get(i).copied())
     }
 }
 
@@ -337,12 +309,7 @@ impl<M: 'static> Variable<M> {
         if self.initial.is_some() {
             return self.initial;
         }
-        match self.causality {
-            Causality::Parameter | Causality::Input => Some(Initial::Exact),
-            Causality::Output | Causality::Local => Some(Initial::Calculated),
-            Causality::CalculatedParameter => Some(Initial::Calculated),
-            Causality::Independent => None,
-        }
+        self.causality.default_initial()
     }
 
     /// Whether the XML carries a start value for this variable.
@@ -502,4 +469,35 @@ pub static UNITS: &[UnitInfo] = &[
 
 pub fn unit_info(name: &str) -> Option<&'static UnitInfo> {
     UNITS.iter().find(|u| u.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Shape {
+        Line,
+        Square,
+        Unlisted,
+    }
+
+    static SHAPES: EnumItems<Shape> = EnumItems {
+        variants: &[Shape::Line, Shape::Square],
+        ty: EnumType {
+            name: "Shape",
+            description: "",
+            items: &[("line", 1, ""), ("square", 7, "")],
+        },
+    };
+
+    #[test]
+    fn enum_items_map_variants_to_their_fmi_values_and_back() {
+        assert_eq!(SHAPES.value_of(Shape::Square), 7);
+        assert_eq!(SHAPES.from_value(7), Some(Shape::Square));
+        assert_eq!(SHAPES.from_value(1), Some(Shape::Line));
+        assert_eq!(SHAPES.from_value(2), None);
+        assert_eq!(SHAPES.value_of(Shape::Unlisted), 0);
+        assert!(!SHAPES.ty.contains(0));
+    }
 }

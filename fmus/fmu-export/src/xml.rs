@@ -7,12 +7,8 @@ use crate::model::{FmuModel, LogCategory};
 use crate::variables::{Access, Causality, EnumType, Initial, UNITS, Variability, Variable};
 use std::fmt::Write;
 
-/// Which standard to write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FmiVersion {
-    Fmi2,
-    Fmi3,
-}
+/// Which standard to write (the shared FMI vocabulary, crate `fmi-schema`).
+pub use fmi_schema::FmiVersion;
 
 fn esc(s: &str) -> String {
     let mut out = String::with_capacity(s.len());

@@ -684,3 +684,173 @@ fn fmi3_step_mismatched_time_is_an_error() {
         f.last_message()
     );
 }
+
+#[test]
+fn a_non_finite_output_after_a_step_is_an_error_naming_it() {
+    // gain_out = k·u overflows: 1e308 · 10 = inf. Both standards refuse to hand it out.
+    let f = Fmu2::new();
+    f.init();
+    assert_eq!(f.set(K, 1e308), OK);
+    assert_eq!(f.set(U, 10.0), OK);
+    assert_eq!(f.step(0.0, 0.01), ERROR);
+    assert!(
+        f.last_message()
+            .contains("output `gain_out` = inf is not finite after the step to t = 0.01"),
+        "{}",
+        f.last_message()
+    );
+    // The instance is in the Error state: no further steps.
+    assert_eq!(f.step(0.01, 0.01), ERROR);
+
+    let f = Fmu3::new(null());
+    f.init();
+    let (k, u) = (1e308, -10.0);
+    unsafe {
+        assert_eq!(fmi3::set_float64::<Lag>(f.i, &K, 1, &k, 1), OK);
+        assert_eq!(fmi3::set_float64::<Lag>(f.i, &U, 1, &u, 1), OK);
+    }
+    let (s, _, _) = f.step(0.0, 0.01);
+    assert_eq!(s, ERROR);
+    assert!(
+        f.last_message().contains("output `gain_out` = -inf"),
+        "{}",
+        f.last_message()
+    );
+}
+
+/// Serialize the instance's current state through the C API.
+fn serialized_state(f: &Fmu2) -> Vec<u8> {
+    let mut state: *mut c_void = null_mut();
+    let mut size = 0usize;
+    unsafe {
+        assert_eq!(fmi2::get_fmu_state::<Lag>(f.c, &mut state), OK);
+        assert_eq!(
+            fmi2::serialized_fmu_state_size::<Lag>(f.c, state, &mut size),
+            OK
+        );
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            fmi2::serialize_fmu_state::<Lag>(f.c, state, bytes.as_mut_ptr().cast(), size),
+            OK
+        );
+        assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut state), OK);
+        bytes
+    }
+}
+
+/// Deserialize through the C API: the status and, if accepted, the state freed again.
+fn deserialize2(f: &Fmu2, bytes: &[u8]) -> c_int {
+    let mut state: *mut c_void = null_mut();
+    unsafe {
+        let s =
+            fmi2::deserialize_fmu_state::<Lag>(f.c, bytes.as_ptr().cast(), bytes.len(), &mut state);
+        if s == OK {
+            assert_eq!(fmi2::free_fmu_state::<Lag>(f.c, &mut state), OK);
+        } else {
+            assert!(state.is_null());
+        }
+        s
+    }
+}
+
+#[test]
+fn every_single_bit_flip_of_a_serialized_state_is_refused() {
+    let f = Fmu2::new();
+    f.init();
+    f.set(U, 1.0);
+    for k in 0..5 {
+        f.step(k as f64 * 0.01, 0.01);
+    }
+    let good = serialized_state(&f);
+    assert_eq!(deserialize2(&f, &good), OK);
+    let mut refused = 0;
+    for byte in 0..good.len() {
+        for bit in 0..8 {
+            let mut bad = good.clone();
+            bad[byte] ^= 1 << bit;
+            let status = deserialize2(&f, &bad);
+            assert_eq!(status, ERROR, "flip of bit {bit} in byte {byte} accepted");
+            refused += 1;
+            // A refused deserialization puts the instance in Error; reset brings it back.
+            unsafe { assert_eq!(fmi2::reset::<Lag>(f.c), OK) };
+        }
+    }
+    assert_eq!(refused, 8 * good.len());
+    // Truncated and extended states are refused too.
+    assert_eq!(deserialize2(&f, &good[..good.len() - 1]), ERROR);
+    let mut longer = good.clone();
+    longer.push(0);
+    assert_eq!(deserialize2(&f, &longer), ERROR);
+    assert!(
+        f.last_message().contains("checksum"),
+        "{}",
+        f.last_message()
+    );
+}
+
+/// CRC-32 (IEEE), table-driven: an implementation independent of the export layer's
+/// bitwise one, to forge states whose checksum is right but whose content is not.
+fn crc32(bytes: &[u8]) -> u32 {
+    let table: Vec<u32> = (0..256u32)
+        .map(|n| {
+            (0..8).fold(n, |c, _| {
+                if c & 1 == 1 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                }
+            })
+        })
+        .collect();
+    !bytes.iter().fold(!0u32, |c, &b| {
+        table[((c ^ u32::from(b)) & 0xff) as usize] ^ (c >> 8)
+    })
+}
+
+/// Replace the first occurrence of `from` (8 bytes of an f64) and fix the checksum.
+fn forge(good: &[u8], from: f64, to: f64) -> Vec<u8> {
+    let mut bytes = good[..good.len() - 4].to_vec();
+    let pattern = from.to_le_bytes();
+    let at = bytes
+        .windows(8)
+        .position(|w| w == pattern)
+        .expect("value in the state");
+    bytes[at..at + 8].copy_from_slice(&to.to_le_bytes());
+    let crc = crc32(&bytes);
+    bytes.extend_from_slice(&crc.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn a_state_with_a_valid_checksum_but_invalid_content_is_refused_naming_the_variable() {
+    assert_eq!(crc32(b"123456789"), 0xCBF4_3926, "CRC-32 check value");
+    let f = Fmu2::new();
+    f.init();
+    f.set(U, 0.75);
+    f.step(0.0, 0.01);
+    let good = serialized_state(&f);
+    // The checksum the FMU wrote is the standard CRC-32 of everything before it.
+    let stored = u32::from_le_bytes(good[good.len() - 4..].try_into().unwrap());
+    assert_eq!(stored, crc32(&good[..good.len() - 4]));
+    for (from, to, expected) in [
+        (0.1, -1.0, "parameter `tau` = -1 is invalid: must be > 0 s"),
+        (0.1, f64::NAN, "`tau` = NaN must be finite"),
+        (
+            0.75,
+            5000.0,
+            "`u` = 5000 A is outside its allowed range [-1000, 1000] A",
+        ),
+        (0.75, f64::INFINITY, "`u` = inf is not finite"),
+    ] {
+        let forged = forge(&good, from, to);
+        assert_eq!(deserialize2(&f, &forged), ERROR, "{expected}");
+        let msg = f.last_message();
+        assert!(
+            msg.contains("invalid FMU state") && msg.contains(expected),
+            "{msg}"
+        );
+        unsafe { assert_eq!(fmi2::reset::<Lag>(f.c), OK) };
+    }
+    // An untouched forgery (same bytes, recomputed checksum) is accepted.
+    assert_eq!(deserialize2(&f, &forge(&good, 0.1, 0.1)), OK);
+}

@@ -7,6 +7,19 @@ use fmu_export::{Context, FmuModel, ModelError, ParamError, StepResult, Variable
 use sea_physics::{HarmonicDrive, HarmonicDriveInputs, HarmonicDriveOutputs, HarmonicDriveParams};
 use serde::{Deserialize, Serialize};
 
+/// Value references, named (as the Reference FMUs' `config.h`). 0 is `time`; the
+/// overridable constants keep their numbers in the `overridable_parameters!` table.
+pub mod vr {
+    pub const MOTOR_ANGLE: u32 = 1;
+    pub const MOTOR_SPEED: u32 = 2;
+    pub const OUTPUT_TORQUE: u32 = 3;
+    pub const OUTPUT_ANGLE: u32 = 10;
+    pub const OUTPUT_SPEED: u32 = 11;
+    pub const SHAFT_TORQUE: u32 = 12;
+    pub const POWER_LOSS: u32 = 13;
+    pub const EFFICIENCY: u32 = 14;
+}
+
 fmu_export::overridable_parameters! {
     model: HarmonicDriveFmu, params: HarmonicDriveParams;
     0 => ratio, 101, "", "Reduction ratio N (Table 2.5: 100)";
@@ -40,65 +53,90 @@ impl HarmonicDriveFmu {
     }
 }
 
-fn param_error(e: sea_physics::ParamError) -> ParamError {
-    ParamError {
-        name: e.name,
-        value: e.value,
-        allowed: e.allowed,
-    }
-}
+pub const MOTOR_ANGLE: u32 = vr::MOTOR_ANGLE;
+pub const MOTOR_SPEED: u32 = vr::MOTOR_SPEED;
+pub const OUTPUT_TORQUE: u32 = vr::OUTPUT_TORQUE;
 
-pub const MOTOR_ANGLE: u32 = 1;
-pub const MOTOR_SPEED: u32 = 2;
-pub const OUTPUT_TORQUE: u32 = 3;
-
-static VARIABLES: std::sync::LazyLock<Vec<Variable<HarmonicDriveFmu>>> = std::sync::LazyLock::new(
-    || {
+static VARIABLES: std::sync::LazyLock<Vec<Variable<HarmonicDriveFmu>>> =
+    std::sync::LazyLock::new(|| {
         let mut v = vec![
-            Variable::float64("motor_angle", MOTOR_ANGLE, |m: &HarmonicDriveFmu| m.inputs.motor_angle)
-                .set_f64(|m, x| m.inputs.motor_angle = x)
-                .input()
-                .unit("rad")
-                .describe("Wave generator (motor shaft) angle"),
-            Variable::float64("motor_speed", MOTOR_SPEED, |m: &HarmonicDriveFmu| m.inputs.motor_speed)
-                .set_f64(|m, x| m.inputs.motor_speed = x)
-                .input()
-                .unit("rad/s")
-                .describe("Wave generator (motor shaft) speed"),
-            Variable::float64("output_torque", OUTPUT_TORQUE, |m: &HarmonicDriveFmu| m.inputs.output_torque)
-                .set_f64(|m, x| m.inputs.output_torque = x)
-                .input()
-                .unit("N.m")
-                .describe("Torque the spring exerts on the output flange; positive opposes positive rotation"),
-            Variable::float64("output_angle", 10, |m: &HarmonicDriveFmu| m.out.output_angle)
-                .output()
-                .unit("rad")
-                .depends_on(&[MOTOR_ANGLE])
-                .describe("Output flange angle = motor angle / N"),
-            Variable::float64("output_speed", 11, |m: &HarmonicDriveFmu| m.out.output_speed)
-                .output()
-                .unit("rad/s")
-                .depends_on(&[MOTOR_SPEED])
-                .describe("Output flange speed = motor speed / N"),
-            Variable::float64("shaft_torque", 12, |m: &HarmonicDriveFmu| m.out.shaft_torque)
-                .output()
-                .unit("N.m")
-                .depends_on(&[MOTOR_SPEED, OUTPUT_TORQUE])
-                .describe("Load torque reflected onto the motor shaft, losses included"),
-            Variable::float64("power_loss", 13, |m: &HarmonicDriveFmu| m.out.power_loss)
-                .output()
-                .unit("W")
-                .depends_on(&[MOTOR_SPEED, OUTPUT_TORQUE])
-                .describe("Power dissipated in the gear"),
-            Variable::float64("efficiency", 14, |m: &HarmonicDriveFmu| m.out.efficiency)
-                .output()
-                .depends_on(&[OUTPUT_TORQUE])
-                .describe("Efficiency at the present output torque (K-V curve times the nominal efficiency)"),
+            Variable::float64("motor_angle", vr::MOTOR_ANGLE, |m: &HarmonicDriveFmu| {
+                m.inputs.motor_angle
+            })
+            .set_f64(|m, x| m.inputs.motor_angle = x)
+            .input()
+            .unit("rad")
+            .range(
+                -sea_physics::input_limits::ANGLE,
+                sea_physics::input_limits::ANGLE,
+            )
+            .describe("Wave generator (motor shaft) angle"),
+            Variable::float64("motor_speed", vr::MOTOR_SPEED, |m: &HarmonicDriveFmu| {
+                m.inputs.motor_speed
+            })
+            .set_f64(|m, x| m.inputs.motor_speed = x)
+            .input()
+            .unit("rad/s")
+            .range(
+                -sea_physics::input_limits::SPEED,
+                sea_physics::input_limits::SPEED,
+            )
+            .describe("Wave generator (motor shaft) speed"),
+            Variable::float64(
+                "output_torque",
+                vr::OUTPUT_TORQUE,
+                |m: &HarmonicDriveFmu| m.inputs.output_torque,
+            )
+            .set_f64(|m, x| m.inputs.output_torque = x)
+            .input()
+            .unit("N.m")
+            .range(
+                -sea_physics::input_limits::TORQUE,
+                sea_physics::input_limits::TORQUE,
+            )
+            .describe(
+                "Torque the spring exerts on the output flange; positive opposes positive rotation",
+            ),
+            Variable::float64("output_angle", vr::OUTPUT_ANGLE, |m: &HarmonicDriveFmu| {
+                m.out.output_angle
+            })
+            .output()
+            .unit("rad")
+            .depends_on(&[vr::MOTOR_ANGLE])
+            .describe("Output flange angle = motor angle / N"),
+            Variable::float64("output_speed", vr::OUTPUT_SPEED, |m: &HarmonicDriveFmu| {
+                m.out.output_speed
+            })
+            .output()
+            .unit("rad/s")
+            .depends_on(&[vr::MOTOR_SPEED])
+            .describe("Output flange speed = motor speed / N"),
+            Variable::float64("shaft_torque", vr::SHAFT_TORQUE, |m: &HarmonicDriveFmu| {
+                m.out.shaft_torque
+            })
+            .output()
+            .unit("N.m")
+            .depends_on(&[vr::MOTOR_SPEED, vr::OUTPUT_TORQUE])
+            .describe("Load torque reflected onto the motor shaft, losses included"),
+            Variable::float64("power_loss", vr::POWER_LOSS, |m: &HarmonicDriveFmu| {
+                m.out.power_loss
+            })
+            .output()
+            .unit("W")
+            .depends_on(&[vr::MOTOR_SPEED, vr::OUTPUT_TORQUE])
+            .describe("Power dissipated in the gear"),
+            Variable::float64("efficiency", vr::EFFICIENCY, |m: &HarmonicDriveFmu| {
+                m.out.efficiency
+            })
+            .output()
+            .depends_on(&[vr::OUTPUT_TORQUE])
+            .describe(
+                "Efficiency at the present output torque (K-V curve times the nominal efficiency)",
+            ),
         ];
         v.extend_from_slice(OVERRIDABLE_VARIABLES);
         v
-    },
-);
+    });
 
 impl FmuModel for HarmonicDriveFmu {
     const MODEL_IDENTIFIER: &'static str = "HarmonicDrive";
@@ -122,11 +160,14 @@ impl FmuModel for HarmonicDriveFmu {
     }
 
     fn validate(&self) -> Result<(), ParamError> {
-        self.params.validate().map_err(param_error)
+        self.params
+            .validate()
+            .map_err(|e| fmu_export::param_error!(e))
     }
 
     fn initialize(&mut self, _ctx: &mut Context) -> Result<(), ModelError> {
-        self.gear = HarmonicDrive::new(self.params.clone()).map_err(param_error)?;
+        self.gear =
+            HarmonicDrive::new(self.params.clone()).map_err(|e| fmu_export::param_error!(e))?;
         Ok(())
     }
 

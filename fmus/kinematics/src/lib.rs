@@ -13,6 +13,29 @@ use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult
 use kinematics::{Builtin, Chain, Pose, load_chain};
 use serde::{Deserialize, Serialize};
 
+/// Value references, named (as the Reference FMUs' `config.h`). 0 is `time`; the
+/// overridable constants keep their numbers in the `overridable_parameters!` table.
+/// Joint angles beyond ±1000 rad (160 turns) are not a pose but a unit or wiring error;
+/// refused when set.
+const MAX_JOINT_ANGLE: f64 = 1000.0;
+
+pub mod vr {
+    pub const Q1: u32 = 1;
+    pub const Q2: u32 = 2;
+    pub const Q3: u32 = 3;
+    pub const X: u32 = 10;
+    pub const Y: u32 = 11;
+    pub const Z: u32 = 12;
+    pub const ROLL: u32 = 13;
+    pub const PITCH: u32 = 14;
+    pub const YAW: u32 = 15;
+    pub const R12: u32 = 16;
+    pub const R22: u32 = 17;
+    pub const R32: u32 = 18;
+    pub const CHAIN: u32 = 100;
+    pub const CHAIN_FILE: u32 = 101;
+}
+
 /// The built-in chains selectable by the `chain` parameter (shared with AnfisIK).
 pub static CHAIN_SELECT: EnumType = EnumType {
     name: "ChainSelect",
@@ -115,67 +138,70 @@ impl KinematicsFmu {
     }
 }
 
-pub const Q1: u32 = 1;
-pub const Q2: u32 = 2;
-pub const Q3: u32 = 3;
-const ALL_Q: &[u32] = &[Q1, Q2, Q3];
-const Q12: &[u32] = &[Q1, Q2];
+pub const Q1: u32 = vr::Q1;
+pub const Q2: u32 = vr::Q2;
+pub const Q3: u32 = vr::Q3;
+const ALL_Q: &[u32] = &[vr::Q1, vr::Q2, vr::Q3];
+const Q12: &[u32] = &[vr::Q1, vr::Q2];
 
 static VARIABLES: &[Variable<KinematicsFmu>] = &[
-    Variable::float64("q1", Q1, |m: &KinematicsFmu| m.q[0])
+    Variable::float64("q1", vr::Q1, |m: &KinematicsFmu| m.q[0])
         .set_f64(|m, x| m.q[0] = x)
         .input()
         .unit("rad")
+        .range(-MAX_JOINT_ANGLE, MAX_JOINT_ANGLE)
         .describe("Joint angle 1 (theta1)"),
-    Variable::float64("q2", Q2, |m: &KinematicsFmu| m.q[1])
+    Variable::float64("q2", vr::Q2, |m: &KinematicsFmu| m.q[1])
         .set_f64(|m, x| m.q[1] = x)
         .input()
         .unit("rad")
+        .range(-MAX_JOINT_ANGLE, MAX_JOINT_ANGLE)
         .describe("Joint angle 2 (theta2)"),
-    Variable::float64("q3", Q3, |m: &KinematicsFmu| m.q[2])
+    Variable::float64("q3", vr::Q3, |m: &KinematicsFmu| m.q[2])
         .set_f64(|m, x| m.q[2] = x)
         .input()
         .unit("rad")
+        .range(-MAX_JOINT_ANGLE, MAX_JOINT_ANGLE)
         .describe("Joint angle 3 (theta3); unused on 2-dof chains"),
-    Variable::float64("x", 10, |m: &KinematicsFmu| m.out.p[0])
+    Variable::float64("x", vr::X, |m: &KinematicsFmu| m.out.p[0])
         .output()
         .unit("m")
         .depends_on(ALL_Q)
         .describe("End-effector position x in the base frame"),
-    Variable::float64("y", 11, |m: &KinematicsFmu| m.out.p[1])
+    Variable::float64("y", vr::Y, |m: &KinematicsFmu| m.out.p[1])
         .output()
         .unit("m")
         .depends_on(ALL_Q)
         .describe("End-effector position y in the base frame"),
-    Variable::float64("z", 12, |m: &KinematicsFmu| m.out.p[2])
+    Variable::float64("z", vr::Z, |m: &KinematicsFmu| m.out.p[2])
         .output()
         .unit("m")
         .depends_on(ALL_Q)
         .describe("End-effector position z in the base frame"),
-    Variable::float64("roll", 13, |m: &KinematicsFmu| m.out.rpy[0])
+    Variable::float64("roll", vr::ROLL, |m: &KinematicsFmu| m.out.rpy[0])
         .output()
         .unit("rad")
         .depends_on(ALL_Q)
         .describe("ZYX roll phi (about z), R = Rz(roll) Ry(pitch) Rx(yaw), in (-pi, pi]"),
-    Variable::float64("pitch", 14, |m: &KinematicsFmu| m.out.rpy[1])
+    Variable::float64("pitch", vr::PITCH, |m: &KinematicsFmu| m.out.rpy[1])
         .output()
         .unit("rad")
         .depends_on(ALL_Q)
         .describe("ZYX pitch theta (about y), in [-pi/2, pi/2]"),
-    Variable::float64("yaw", 15, |m: &KinematicsFmu| m.out.rpy[2])
+    Variable::float64("yaw", vr::YAW, |m: &KinematicsFmu| m.out.rpy[2])
         .output()
         .unit("rad")
         .depends_on(ALL_Q)
         .describe("ZYX yaw psi (about x), in (-pi, pi]; 0 at gimbal lock"),
-    Variable::float64("r12", 16, |m: &KinematicsFmu| m.out.y_axis[0])
+    Variable::float64("r12", vr::R12, |m: &KinematicsFmu| m.out.y_axis[0])
         .output()
         .depends_on(ALL_Q)
         .describe("End-effector y axis, x component (rotation matrix entry r12): continuous ANFIS input"),
-    Variable::float64("r22", 17, |m: &KinematicsFmu| m.out.y_axis[1])
+    Variable::float64("r22", vr::R22, |m: &KinematicsFmu| m.out.y_axis[1])
         .output()
         .depends_on(ALL_Q)
         .describe("End-effector y axis, y component (r22): continuous ANFIS input"),
-    Variable::float64("r32", 18, |m: &KinematicsFmu| m.out.y_axis[2])
+    Variable::float64("r32", vr::R32, |m: &KinematicsFmu| m.out.y_axis[2])
         .output()
         .depends_on(ALL_Q)
         .describe("End-effector y axis, z component (r32): continuous ANFIS input"),
@@ -209,7 +235,7 @@ static VARIABLES: &[Variable<KinematicsFmu>] = &[
         .unit("m/rad")
         .depends_on(Q12)
         .describe("Position Jacobian dz/dq2 (2-dof chains; 0 on the 3-dof chain)"),
-    Variable::enumeration("chain", 100, &CHAIN_SELECT, |m: &KinematicsFmu| m.chain_select)
+    Variable::enumeration("chain", vr::CHAIN, &CHAIN_SELECT, |m: &KinematicsFmu| m.chain_select)
         .set_i32(|m, v| {
             m.chain_select = v;
             // Out-of-range values are kept so that ExitInitializationMode names them.
@@ -219,7 +245,7 @@ static VARIABLES: &[Variable<KinematicsFmu>] = &[
         })
         .parameter()
         .describe("Built-in chain; ignored when chain_file is set"),
-    Variable::string("chain_file", 101, |m: &KinematicsFmu| m.chain_file.as_str())
+    Variable::string("chain_file", vr::CHAIN_FILE, |m: &KinematicsFmu| m.chain_file.as_str())
         .set_str(|m, s| m.chain_file = s.to_owned())
         .parameter()
         .describe("TOML/JSON chain file (kinematics crate format, mm/deg by default); absolute, or relative to the FMU's resources/; empty: use `chain`"),

@@ -5,25 +5,62 @@
 //! parameter, and a value the user sets replaces the preset's. The start values in the
 //! modelDescription are the EC 45 flat preset's.
 
-use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};
+use fmu_export::{
+    Context, EnumItems, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable,
+};
 use sea_physics::{Motor, MotorInputs, MotorOutputs, MotorParams, MotorPreset};
 use serde::{Deserialize, Serialize};
 
-pub static MOTOR_PRESET: EnumType = EnumType {
-    name: "MotorPreset",
-    description: "Maxon flat BLDC datasheet preset",
-    items: &[
-        (
-            "EC45flat",
-            1,
-            "Maxon EC 45 flat, 24 V (thesis Table 2.1, 2.4)",
-        ),
-        (
-            "EC90flat",
-            2,
-            "Maxon EC 90 flat, 24 V (thesis Table 2.1, 2.3)",
-        ),
-    ],
+/// Value references, named (as the Reference FMUs' `config.h`). 0 is `time`.
+pub mod vr {
+    pub const CURRENT_COMMAND: u32 = 1;
+    pub const LOAD_TORQUE: u32 = 2;
+    pub const ANGLE: u32 = 10;
+    pub const SPEED: u32 = 11;
+    pub const TORQUE: u32 = 12;
+    pub const CURRENT: u32 = 13;
+    pub const TERMINAL_VOLTAGE: u32 = 14;
+    pub const ACCELERATION: u32 = 15;
+    pub const FRICTION_TORQUE: u32 = 16;
+    pub const ELECTRICAL_POWER: u32 = 17;
+    pub const ELECTRICAL_ENERGY: u32 = 18;
+    pub const COPPER_LOSS: u32 = 19;
+    pub const FRICTION_LOSS: u32 = 20;
+    pub const LOAD_WORK: u32 = 21;
+    pub const KINETIC_ENERGY: u32 = 22;
+    pub const THERMAL_WARNING: u32 = 23;
+    pub const CURRENT_LIMITED: u32 = 24;
+    pub const PRESET: u32 = 100;
+    /// 101…116: the overridable motor constants (see `overridable_parameters!` below).
+    pub const FIRST_CONSTANT: u32 = 101;
+    pub const INITIAL_ANGLE: u32 = 120;
+    pub const INITIAL_SPEED: u32 = 121;
+}
+
+/// Inputs beyond these are not a motor on this bench but a unit or wiring error (the
+/// drive clamps its current at 30 A; the EC 90's stall torque is 4.9 N·m): refused when
+/// set, with the range named, before they can overflow the energies.
+const MAX_CURRENT_COMMAND: f64 = 1000.0;
+const MAX_LOAD_TORQUE: f64 = 1000.0;
+
+pub static MOTOR_PRESET: EnumItems<MotorPreset> = EnumItems {
+    variants: &[MotorPreset::Ec45Flat, MotorPreset::Ec90Flat],
+    ty: EnumType {
+        name: "MotorPreset",
+        description: "Maxon flat BLDC datasheet preset",
+        items: &[
+            (
+                "EC45flat",
+                1,
+                "Maxon EC 45 flat, 24 V (thesis Table 2.1, 2.4)",
+            ),
+            (
+                "EC90flat",
+                2,
+                "Maxon EC 90 flat, 24 V (thesis Table 2.1, 2.3)",
+            ),
+        ],
+    },
 };
 
 fmu_export::overridable_parameters! {
@@ -48,7 +85,7 @@ fmu_export::overridable_parameters! {
 
 #[derive(Clone, Serialize, Deserialize)]
 pub struct MotorFmu {
-    preset: i32,
+    preset: MotorPreset,
     overrides: Vec<Option<f64>>,
     /// Preset with the overrides applied: what the model runs with.
     params: MotorParams,
@@ -61,16 +98,9 @@ pub struct MotorFmu {
     thermal_reported: bool,
 }
 
-fn preset_of(value: i32) -> MotorPreset {
-    match value {
-        2 => MotorPreset::Ec90Flat,
-        _ => MotorPreset::Ec45Flat,
-    }
-}
-
 impl MotorFmu {
     fn resolve(&mut self) {
-        let mut p = MotorParams::preset(preset_of(self.preset));
+        let mut p = MotorParams::preset(self.preset);
         fmu_export::apply_overrides(&mut p, OVERRIDABLE_FIELDS, &self.overrides);
         self.params = p;
     }
@@ -78,12 +108,12 @@ impl MotorFmu {
         self.overrides[index] = Some(value);
         self.resolve();
     }
-    fn set_preset(&mut self, value: i32) {
-        self.preset = value;
+    fn set_preset(&mut self, preset: MotorPreset) {
+        self.preset = preset;
         self.resolve();
     }
     fn rebuild(&mut self) -> Result<(), ParamError> {
-        self.motor = Motor::new(self.params.clone()).map_err(param_error)?;
+        self.motor = Motor::new(self.params.clone()).map_err(|e| fmu_export::param_error!(e))?;
         let mut state = *self.motor.state();
         state.angle = self.initial_angle;
         state.speed = self.initial_speed;
@@ -92,117 +122,140 @@ impl MotorFmu {
     }
 }
 
-fn param_error(e: sea_physics::ParamError) -> ParamError {
-    ParamError {
-        name: e.name,
-        value: e.value,
-        allowed: e.allowed,
-    }
-}
-
-pub const CURRENT_COMMAND: u32 = 1;
-pub const LOAD_TORQUE: u32 = 2;
+/// Kept for code that names the inputs without the `vr` module.
+pub const CURRENT_COMMAND: u32 = vr::CURRENT_COMMAND;
+pub const LOAD_TORQUE: u32 = vr::LOAD_TORQUE;
 
 static VARIABLES: std::sync::LazyLock<Vec<Variable<MotorFmu>>> = std::sync::LazyLock::new(|| {
     let mut v = vec![
-        Variable::float64("current_command", CURRENT_COMMAND, |m: &MotorFmu| {
+        Variable::float64("current_command", vr::CURRENT_COMMAND, |m: &MotorFmu| {
             m.inputs.current_command
         })
         .set_f64(|m, x| m.inputs.current_command = x)
         .input()
         .unit("A")
+        .range(-MAX_CURRENT_COMMAND, MAX_CURRENT_COMMAND)
         .describe("Current command to the drive (ESCON in current mode)"),
-        Variable::float64("load_torque", LOAD_TORQUE, |m: &MotorFmu| {
+        Variable::float64("load_torque", vr::LOAD_TORQUE, |m: &MotorFmu| {
             m.inputs.load_torque
         })
         .set_f64(|m, x| m.inputs.load_torque = x)
         .input()
         .unit("N.m")
+        .range(-MAX_LOAD_TORQUE, MAX_LOAD_TORQUE)
         .describe("Torque the gear exerts on the shaft; positive opposes positive rotation"),
-        Variable::float64("angle", 10, |m: &MotorFmu| m.out.angle)
+        Variable::float64("angle", vr::ANGLE, |m: &MotorFmu| m.out.angle)
             .output()
             .unit("rad")
             .describe("Shaft angle (unwrapped)"),
-        Variable::float64("speed", 11, |m: &MotorFmu| m.out.speed)
+        Variable::float64("speed", vr::SPEED, |m: &MotorFmu| m.out.speed)
             .output()
             .unit("rad/s")
             .describe("Shaft speed"),
-        Variable::float64("torque", 12, |m: &MotorFmu| m.out.electromagnetic_torque)
-            .output()
-            .unit("N.m")
-            .describe("Electromagnetic torque k_t*i"),
-        Variable::float64("current", 13, |m: &MotorFmu| m.out.current)
+        Variable::float64("torque", vr::TORQUE, |m: &MotorFmu| {
+            m.out.electromagnetic_torque
+        })
+        .output()
+        .unit("N.m")
+        .describe("Electromagnetic torque k_t*i"),
+        Variable::float64("current", vr::CURRENT, |m: &MotorFmu| m.out.current)
             .output()
             .unit("A")
             .describe("Actual winding current"),
-        Variable::float64("terminal_voltage", 14, |m: &MotorFmu| {
+        Variable::float64("terminal_voltage", vr::TERMINAL_VOLTAGE, |m: &MotorFmu| {
             m.out.terminal_voltage
         })
         .output()
         .unit("V")
-        .depends_on(&[CURRENT_COMMAND])
+        .depends_on(&[vr::CURRENT_COMMAND])
         .describe("Terminal voltage R*i + L*di/dt + k_e*w"),
-        Variable::float64("acceleration", 15, |m: &MotorFmu| m.out.acceleration)
-            .output()
-            .unit("rad/s2")
-            .depends_on(&[LOAD_TORQUE])
-            .describe("Shaft angular acceleration"),
-        Variable::float64("friction_torque", 16, |m: &MotorFmu| m.out.friction_torque)
-            .output()
-            .unit("N.m")
-            .describe("Friction torque opposing positive rotation"),
-        Variable::float64("electrical_power", 17, |m: &MotorFmu| {
+        Variable::float64("acceleration", vr::ACCELERATION, |m: &MotorFmu| {
+            m.out.acceleration
+        })
+        .output()
+        .unit("rad/s2")
+        .depends_on(&[vr::LOAD_TORQUE])
+        .describe("Shaft angular acceleration"),
+        Variable::float64("friction_torque", vr::FRICTION_TORQUE, |m: &MotorFmu| {
+            m.out.friction_torque
+        })
+        .output()
+        .unit("N.m")
+        .describe("Friction torque opposing positive rotation"),
+        Variable::float64("electrical_power", vr::ELECTRICAL_POWER, |m: &MotorFmu| {
             m.out.electrical_power
         })
         .output()
         .unit("W")
-        .depends_on(&[CURRENT_COMMAND])
+        .depends_on(&[vr::CURRENT_COMMAND])
         .describe("Electrical power V*i drawn from the drive"),
-        Variable::float64("electrical_energy", 18, |m: &MotorFmu| {
-            m.out.electrical_energy
-        })
+        Variable::float64(
+            "electrical_energy",
+            vr::ELECTRICAL_ENERGY,
+            |m: &MotorFmu| m.out.electrical_energy,
+        )
         .output()
         .unit("J")
         .describe("Integral of V*i"),
-        Variable::float64("copper_loss", 19, |m: &MotorFmu| m.out.copper_loss)
-            .output()
-            .unit("J")
-            .describe("Integral of R*i^2"),
-        Variable::float64("friction_loss", 20, |m: &MotorFmu| m.out.friction_loss)
-            .output()
-            .unit("J")
-            .describe("Integral of friction torque * speed"),
-        Variable::float64("load_work", 21, |m: &MotorFmu| m.out.load_work)
+        Variable::float64("copper_loss", vr::COPPER_LOSS, |m: &MotorFmu| {
+            m.out.copper_loss
+        })
+        .output()
+        .unit("J")
+        .describe("Integral of R*i^2"),
+        Variable::float64("friction_loss", vr::FRICTION_LOSS, |m: &MotorFmu| {
+            m.out.friction_loss
+        })
+        .output()
+        .unit("J")
+        .describe("Integral of friction torque * speed"),
+        Variable::float64("load_work", vr::LOAD_WORK, |m: &MotorFmu| m.out.load_work)
             .output()
             .unit("J")
             .describe("Mechanical work delivered to the load through the shaft"),
-        Variable::float64("kinetic_energy", 22, |m: &MotorFmu| m.out.kinetic_energy)
-            .output()
-            .unit("J")
-            .describe("Kinetic energy of the rotor and lumped inertia"),
-        Variable::boolean("thermal_warning", 23, |m: &MotorFmu| m.out.thermal_warning)
-            .output()
-            .discrete()
-            .describe("Filtered current above the nominal (max continuous) current"),
-        Variable::boolean("current_limited", 24, |m: &MotorFmu| m.out.current_limited)
-            .output()
-            .discrete()
-            .depends_on(&[CURRENT_COMMAND])
-            .describe("The supply voltage or drive limit is clamping the current command"),
-        Variable::enumeration("preset", 100, &MOTOR_PRESET, |m: &MotorFmu| m.preset)
-            .set_i32(|m, v| m.set_preset(v))
-            .parameter()
-            .describe("Datasheet preset; constants not set explicitly come from it"),
-        Variable::float64("initial_angle", 120, |m: &MotorFmu| m.initial_angle)
-            .set_f64(|m, v| m.initial_angle = v)
-            .parameter()
-            .unit("rad")
-            .describe("Shaft angle at the start"),
-        Variable::float64("initial_speed", 121, |m: &MotorFmu| m.initial_speed)
-            .set_f64(|m, v| m.initial_speed = v)
-            .parameter()
-            .unit("rad/s")
-            .describe("Shaft speed at the start"),
+        Variable::float64("kinetic_energy", vr::KINETIC_ENERGY, |m: &MotorFmu| {
+            m.out.kinetic_energy
+        })
+        .output()
+        .unit("J")
+        .describe("Kinetic energy of the rotor and lumped inertia"),
+        Variable::boolean("thermal_warning", vr::THERMAL_WARNING, |m: &MotorFmu| {
+            m.out.thermal_warning
+        })
+        .output()
+        .discrete()
+        .describe("Filtered current above the nominal (max continuous) current"),
+        Variable::boolean("current_limited", vr::CURRENT_LIMITED, |m: &MotorFmu| {
+            m.out.current_limited
+        })
+        .output()
+        .discrete()
+        .depends_on(&[vr::CURRENT_COMMAND])
+        .describe("The supply voltage or drive limit is clamping the current command"),
+        Variable::enumeration("preset", vr::PRESET, &MOTOR_PRESET.ty, |m: &MotorFmu| {
+            MOTOR_PRESET.value_of(m.preset)
+        })
+        .set_i32(|m, v| {
+            if let Some(preset) = MOTOR_PRESET.from_value(v) {
+                m.set_preset(preset)
+            }
+        })
+        .parameter()
+        .describe("Datasheet preset; constants not set explicitly come from it"),
+        Variable::float64("initial_angle", vr::INITIAL_ANGLE, |m: &MotorFmu| {
+            m.initial_angle
+        })
+        .set_f64(|m, v| m.initial_angle = v)
+        .parameter()
+        .unit("rad")
+        .describe("Shaft angle at the start"),
+        Variable::float64("initial_speed", vr::INITIAL_SPEED, |m: &MotorFmu| {
+            m.initial_speed
+        })
+        .set_f64(|m, v| m.initial_speed = v)
+        .parameter()
+        .unit("rad/s")
+        .describe("Shaft speed at the start"),
     ];
     v.extend_from_slice(OVERRIDABLE_VARIABLES);
     v
@@ -210,7 +263,7 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<MotorFmu>>> = std::sync::Lazy
 
 impl FmuModel for MotorFmu {
     const MODEL_IDENTIFIER: &'static str = "Motor";
-    const INSTANTIATION_TOKEN: &'static str = "{exocosim-Motor-0.1.0-1}";
+    const INSTANTIATION_TOKEN: &'static str = "{exocosim-Motor-0.1.0-2}";
     const DESCRIPTION: &'static str =
         "Maxon flat BLDC (EC 45 / EC 90 flat) driven in current mode by an ESCON 70/10";
     const DOCUMENTATION_HTML: &'static str = include_str!("../documentation.html");
@@ -224,7 +277,7 @@ impl FmuModel for MotorFmu {
         let params = MotorParams::preset(MotorPreset::Ec45Flat);
         let motor = Motor::new(params.clone()).expect("the EC45 preset is valid");
         MotorFmu {
-            preset: 1,
+            preset: MotorPreset::Ec45Flat,
             overrides: vec![None; OVERRIDABLE_FIELDS.len()],
             params,
             initial_angle: 0.0,
@@ -243,7 +296,26 @@ impl FmuModel for MotorFmu {
     fn validate(&self) -> Result<(), ParamError> {
         // initial_angle/initial_speed may be any finite value (the export layer rejects
         // NaN/inf), so only the motor constants need checking.
-        self.params.validate().map_err(param_error)
+        self.params
+            .validate()
+            .map_err(|e| fmu_export::param_error!(e))
+    }
+
+    fn validate_state(&self) -> Result<(), ModelError> {
+        // A restored state must run the motor the declared parameters describe.
+        if self.motor.params() != &self.params {
+            return Err(ModelError::Failed(
+                "the motor's constants differ from its declared parameters".into(),
+            ));
+        }
+        if self.overrides.len() != OVERRIDABLE_FIELDS.len() {
+            return Err(ModelError::Failed(format!(
+                "{} parameter overrides where the motor has {}",
+                self.overrides.len(),
+                OVERRIDABLE_FIELDS.len()
+            )));
+        }
+        Ok(())
     }
 
     fn initialize(&mut self, _ctx: &mut Context) -> Result<(), ModelError> {
@@ -256,6 +328,7 @@ impl FmuModel for MotorFmu {
     }
 
     fn do_step(&mut self, ctx: &mut Context, _t: f64, h: f64) -> Result<StepResult, ModelError> {
+        sea_physics::check_substeps(h, self.params.internal_step).map_err(ModelError::Failed)?;
         self.motor.step(&self.inputs, h);
         self.out = self.motor.outputs(&self.inputs);
         if self.out.thermal_warning && !self.thermal_reported {

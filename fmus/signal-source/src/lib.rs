@@ -22,47 +22,97 @@
 //! has no inputs and no state other than time, and it assumes the experiment starts at
 //! t = 0 until the first `doStep` tells it the time.
 
-use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};
+use fmu_export::{
+    Context, EnumItems, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable,
+};
 use sea_physics::signals::{Chirp, ChirpSweep, Constant, RampedSteps, Sine, Step, Stimulus};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-pub static WAVEFORM: EnumType = EnumType {
-    name: "Waveform",
-    description: "Signal shape",
-    items: &[
-        ("constant", 1, "y = offset"),
-        (
-            "step",
-            2,
-            "initial_value, then final_value from step_time on",
-        ),
-        (
-            "sine",
-            3,
-            "offset + amplitude*sin(2*pi*sine_frequency*t + sine_phase)",
-        ),
-        (
-            "chirp",
-            4,
-            "swept cosine f0 -> f1 over duration (thesis 3.1.2)",
-        ),
-        (
-            "ramped_steps",
-            5,
-            "steps of ramp_steps approached at ramp_slope (thesis 2.5.1)",
-        ),
-        ("table", 6, "linear interpolation of the CSV table_file"),
+/// Value references, named (as the Reference FMUs' `config.h`). 0 is `time`; the
+/// overridable constants keep their numbers in the `overridable_parameters!` table.
+pub mod vr {
+    pub const Y: u32 = 1;
+    pub const FREQUENCY: u32 = 2;
+    pub const WAVEFORM: u32 = 100;
+    pub const AMPLITUDE: u32 = 101;
+    pub const OFFSET: u32 = 102;
+    pub const F0: u32 = 103;
+    pub const F1: u32 = 104;
+    pub const DURATION: u32 = 105;
+    pub const INITIAL_PHASE: u32 = 106;
+    pub const SWEEP: u32 = 107;
+    pub const BIDIRECTIONAL: u32 = 108;
+    pub const SINE_FREQUENCY: u32 = 109;
+    pub const SINE_PHASE: u32 = 110;
+    pub const STEP_TIME: u32 = 111;
+    pub const INITIAL_VALUE: u32 = 112;
+    pub const FINAL_VALUE: u32 = 113;
+    pub const RAMP_STEPS: u32 = 114;
+    pub const RAMP_SLOPE: u32 = 115;
+    pub const TABLE_FILE: u32 = 116;
+}
+
+/// The signal shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Waveform {
+    Constant,
+    Step,
+    Sine,
+    Chirp,
+    RampedSteps,
+    Table,
+}
+
+pub static WAVEFORM: EnumItems<Waveform> = EnumItems {
+    variants: &[
+        Waveform::Constant,
+        Waveform::Step,
+        Waveform::Sine,
+        Waveform::Chirp,
+        Waveform::RampedSteps,
+        Waveform::Table,
     ],
+    ty: EnumType {
+        name: "Waveform",
+        description: "Signal shape",
+        items: &[
+            ("constant", 1, "y = offset"),
+            (
+                "step",
+                2,
+                "initial_value, then final_value from step_time on",
+            ),
+            (
+                "sine",
+                3,
+                "offset + amplitude*sin(2*pi*sine_frequency*t + sine_phase)",
+            ),
+            (
+                "chirp",
+                4,
+                "swept cosine f0 -> f1 over duration (thesis 3.1.2)",
+            ),
+            (
+                "ramped_steps",
+                5,
+                "steps of ramp_steps approached at ramp_slope (thesis 2.5.1)",
+            ),
+            ("table", 6, "linear interpolation of the CSV table_file"),
+        ],
+    },
 };
 
-pub static SWEEP: EnumType = EnumType {
-    name: "Sweep",
-    description: "Frequency law of the chirp",
-    items: &[
-        ("linear", 1, "f = f0 + (f1 - f0)*tau/T"),
-        ("logarithmic", 2, "f = f0*(f1/f0)^(tau/T)"),
-    ],
+pub static SWEEP: EnumItems<ChirpSweep> = EnumItems {
+    variants: &[ChirpSweep::Linear, ChirpSweep::Logarithmic],
+    ty: EnumType {
+        name: "Sweep",
+        description: "Frequency law of the chirp",
+        items: &[
+            ("linear", 1, "f = f0 + (f1 - f0)*tau/T"),
+            ("logarithmic", 2, "f = f0*(f1/f0)^(tau/T)"),
+        ],
+    },
 };
 
 /// A (time, value) table, linearly interpolated and held outside its range.
@@ -159,8 +209,8 @@ pub fn parse_steps(s: &str) -> Result<Vec<[f64; 2]>, String> {
 
 #[derive(Clone, Serialize, Deserialize)]
 pub struct SignalSourceFmu {
-    waveform: i32,
-    sweep: i32,
+    waveform: Waveform,
+    sweep: ChirpSweep,
     bidirectional: bool,
     amplitude: f64,
     offset: f64,
@@ -190,11 +240,7 @@ impl SignalSourceFmu {
             f0: self.f0,
             f1: self.f1,
             duration: self.duration,
-            sweep: if self.sweep == 1 {
-                ChirpSweep::Linear
-            } else {
-                ChirpSweep::Logarithmic
-            },
+            sweep: self.sweep,
             bidirectional: self.bidirectional,
             initial_phase: self.initial_phase,
         }
@@ -203,25 +249,25 @@ impl SignalSourceFmu {
     /// The `sea_physics` stimulus for every waveform but `table`.
     fn stimulus(&self) -> Option<Stimulus> {
         Some(match self.waveform {
-            1 => Stimulus::Constant(Constant { value: self.offset }),
-            2 => Stimulus::Step(Step {
+            Waveform::Constant => Stimulus::Constant(Constant { value: self.offset }),
+            Waveform::Step => Stimulus::Step(Step {
                 time: self.step_time,
                 before: self.initial_value,
                 after: self.final_value,
             }),
-            3 => Stimulus::Sine(Sine {
+            Waveform::Sine => Stimulus::Sine(Sine {
                 amplitude: self.amplitude,
                 frequency: self.sine_frequency,
                 phase: self.sine_phase,
                 offset: self.offset,
             }),
-            4 => Stimulus::Chirp(self.chirp()),
-            5 => Stimulus::RampedSteps(RampedSteps {
+            Waveform::Chirp => Stimulus::Chirp(self.chirp()),
+            Waveform::RampedSteps => Stimulus::RampedSteps(RampedSteps {
                 initial: self.initial_value,
                 steps: parse_steps(&self.ramp_steps).unwrap_or_default(),
                 slope: self.ramp_slope,
             }),
-            _ => return None,
+            Waveform::Table => return None,
         })
     }
 
@@ -242,96 +288,100 @@ fn finite(name: &'static str, value: f64) -> Result<(), ParamError> {
     }
 }
 
-fn param_error(e: sea_physics::ParamError) -> ParamError {
-    ParamError {
-        name: e.name,
-        value: e.value,
-        allowed: e.allowed,
-    }
-}
-
 static VARIABLES: std::sync::LazyLock<Vec<Variable<SignalSourceFmu>>> = std::sync::LazyLock::new(
     || {
         vec![
-            Variable::float64("y", 1, |m: &SignalSourceFmu| m.y)
+            Variable::float64("y", vr::Y, |m: &SignalSourceFmu| m.y)
                 .output()
                 .describe("The signal (for the bench: the current command in A)"),
-            Variable::float64("frequency", 2, |m: &SignalSourceFmu| m.frequency)
+            Variable::float64("frequency", vr::FREQUENCY, |m: &SignalSourceFmu| m.frequency)
                 .output()
                 .unit("Hz")
                 .describe("Instantaneous frequency (chirp), the sine's frequency, else 0"),
-            Variable::enumeration("waveform", 100, &WAVEFORM, |m: &SignalSourceFmu| m.waveform)
-                .set_i32(|m, v| m.waveform = v)
+            Variable::enumeration("waveform", vr::WAVEFORM, &WAVEFORM.ty, |m: &SignalSourceFmu| {
+                WAVEFORM.value_of(m.waveform)
+            })
+            .set_i32(|m, v| {
+                if let Some(w) = WAVEFORM.from_value(v) {
+                    m.waveform = w
+                }
+            })
                 .parameter()
                 .describe("Signal shape"),
-            Variable::float64("amplitude", 101, |m: &SignalSourceFmu| m.amplitude)
+            Variable::float64("amplitude", vr::AMPLITUDE, |m: &SignalSourceFmu| m.amplitude)
                 .set_f64(|m, v| m.amplitude = v)
                 .parameter()
                 .describe("Amplitude (sine, chirp)"),
-            Variable::float64("offset", 102, |m: &SignalSourceFmu| m.offset)
+            Variable::float64("offset", vr::OFFSET, |m: &SignalSourceFmu| m.offset)
                 .set_f64(|m, v| m.offset = v)
                 .parameter()
                 .describe("Offset (sine, chirp) and the constant's value"),
-            Variable::float64("f0", 103, |m: &SignalSourceFmu| m.f0)
+            Variable::float64("f0", vr::F0, |m: &SignalSourceFmu| m.f0)
                 .set_f64(|m, v| m.f0 = v)
                 .parameter()
                 .unit("Hz")
                 .describe("Chirp start frequency (> 0 for the logarithmic sweep)"),
-            Variable::float64("f1", 104, |m: &SignalSourceFmu| m.f1)
+            Variable::float64("f1", vr::F1, |m: &SignalSourceFmu| m.f1)
                 .set_f64(|m, v| m.f1 = v)
                 .parameter()
                 .unit("Hz")
                 .describe("Chirp target frequency (thesis: 20 Hz)"),
-            Variable::float64("duration", 105, |m: &SignalSourceFmu| m.duration)
+            Variable::float64("duration", vr::DURATION, |m: &SignalSourceFmu| m.duration)
                 .set_f64(|m, v| m.duration = v)
                 .parameter()
                 .unit("s")
                 .describe("Chirp period (bidirectional: up and down together); the chirp repeats after it"),
-            Variable::float64("initial_phase", 106, |m: &SignalSourceFmu| m.initial_phase)
+            Variable::float64("initial_phase", vr::INITIAL_PHASE, |m: &SignalSourceFmu| m.initial_phase)
                 .set_f64(|m, v| m.initial_phase = v)
                 .parameter()
                 .unit("rad")
                 .describe("Chirp phase at t = 0 (0: the swept cosine starts at its maximum)"),
-            Variable::enumeration("sweep", 107, &SWEEP, |m: &SignalSourceFmu| m.sweep)
-                .set_i32(|m, v| m.sweep = v)
+            Variable::enumeration("sweep", vr::SWEEP, &SWEEP.ty, |m: &SignalSourceFmu| {
+                SWEEP.value_of(m.sweep)
+            })
+            .set_i32(|m, v| {
+                if let Some(sweep) = SWEEP.from_value(v) {
+                    m.sweep = sweep
+                }
+            })
                 .parameter()
                 .describe("Chirp frequency law"),
-            Variable::boolean("bidirectional", 108, |m: &SignalSourceFmu| m.bidirectional)
+            Variable::boolean("bidirectional", vr::BIDIRECTIONAL, |m: &SignalSourceFmu| m.bidirectional)
                 .set_bool(|m, v| m.bidirectional = v)
                 .parameter()
                 .describe("Chirp sweeps up in the first half of duration and mirrored down in the second (thesis 3.1.2)"),
-            Variable::float64("sine_frequency", 109, |m: &SignalSourceFmu| m.sine_frequency)
+            Variable::float64("sine_frequency", vr::SINE_FREQUENCY, |m: &SignalSourceFmu| m.sine_frequency)
                 .set_f64(|m, v| m.sine_frequency = v)
                 .parameter()
                 .unit("Hz")
                 .describe("Sine frequency"),
-            Variable::float64("sine_phase", 110, |m: &SignalSourceFmu| m.sine_phase)
+            Variable::float64("sine_phase", vr::SINE_PHASE, |m: &SignalSourceFmu| m.sine_phase)
                 .set_f64(|m, v| m.sine_phase = v)
                 .parameter()
                 .unit("rad")
                 .describe("Sine phase at t = 0"),
-            Variable::float64("step_time", 111, |m: &SignalSourceFmu| m.step_time)
+            Variable::float64("step_time", vr::STEP_TIME, |m: &SignalSourceFmu| m.step_time)
                 .set_f64(|m, v| m.step_time = v)
                 .parameter()
                 .unit("s")
                 .describe("Time of the step"),
-            Variable::float64("initial_value", 112, |m: &SignalSourceFmu| m.initial_value)
+            Variable::float64("initial_value", vr::INITIAL_VALUE, |m: &SignalSourceFmu| m.initial_value)
                 .set_f64(|m, v| m.initial_value = v)
                 .parameter()
                 .describe("Value before the step / before the first ramped step"),
-            Variable::float64("final_value", 113, |m: &SignalSourceFmu| m.final_value)
+            Variable::float64("final_value", vr::FINAL_VALUE, |m: &SignalSourceFmu| m.final_value)
                 .set_f64(|m, v| m.final_value = v)
                 .parameter()
                 .describe("Value after the step"),
-            Variable::string("ramp_steps", 114, |m: &SignalSourceFmu| m.ramp_steps.as_str())
+            Variable::string("ramp_steps", vr::RAMP_STEPS, |m: &SignalSourceFmu| m.ramp_steps.as_str())
                 .set_str(|m, v| m.ramp_steps = v.to_string())
                 .parameter()
                 .describe("Ramped steps as \"t1:v1;t2:v2;...\" (times in s, non-decreasing)"),
-            Variable::float64("ramp_slope", 115, |m: &SignalSourceFmu| m.ramp_slope)
+            Variable::float64("ramp_slope", vr::RAMP_SLOPE, |m: &SignalSourceFmu| m.ramp_slope)
                 .set_f64(|m, v| m.ramp_slope = v)
                 .parameter()
                 .describe("Slope limit of the ramped steps [units/s, A/s for a current] (> 0)"),
-            Variable::string("table_file", 116, |m: &SignalSourceFmu| m.table_file.as_str())
+            Variable::string("table_file", vr::TABLE_FILE, |m: &SignalSourceFmu| m.table_file.as_str())
                 .set_str(|m, v| m.table_file = v.to_string())
                 .parameter()
                 .describe("CSV (time,value) for the table waveform; relative paths are in the FMU's resources/"),
@@ -341,7 +391,7 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<SignalSourceFmu>>> = std::syn
 
 impl FmuModel for SignalSourceFmu {
     const MODEL_IDENTIFIER: &'static str = "SignalSource";
-    const INSTANTIATION_TOKEN: &'static str = "{exocosim-SignalSource-0.1.0-1}";
+    const INSTANTIATION_TOKEN: &'static str = "{exocosim-SignalSource-0.1.0-2}";
     const DESCRIPTION: &'static str = "Bench stimulus: constant, step, sine, linear/logarithmic (bidirectional) chirp, slope-limited ramped steps, CSV table";
     const DOCUMENTATION_HTML: &'static str = include_str!("../documentation.html");
 
@@ -349,8 +399,8 @@ impl FmuModel for SignalSourceFmu {
         let chirp = Chirp::default();
         let ramp = RampedSteps::default();
         let mut m = SignalSourceFmu {
-            waveform: 4,
-            sweep: 2,
+            waveform: Waveform::Chirp,
+            sweep: ChirpSweep::Logarithmic,
             bidirectional: chirp.bidirectional,
             amplitude: chirp.amplitude,
             offset: 0.0,
@@ -398,8 +448,11 @@ impl FmuModel for SignalSourceFmu {
             finite(name, value)?;
         }
         match self.waveform {
-            4 => self.chirp().validate().map_err(param_error)?,
-            5 => {
+            Waveform::Chirp => self
+                .chirp()
+                .validate()
+                .map_err(|e| fmu_export::param_error!(e))?,
+            Waveform::RampedSteps => {
                 let steps = parse_steps(&self.ramp_steps).map_err(|e| ParamError {
                     name: "ramp_steps",
                     value: f64::NAN,
@@ -412,7 +465,7 @@ impl FmuModel for SignalSourceFmu {
                 }
                 .validate()
                 .map_err(|e| {
-                    let mut e = param_error(e);
+                    let mut e = fmu_export::param_error!(e);
                     if e.name == "slope" {
                         e.name = "ramp_slope";
                     } else if e.name == "steps" {
@@ -421,20 +474,13 @@ impl FmuModel for SignalSourceFmu {
                     e
                 })?;
             }
-            1..=3 | 6 => {}
-            other => {
-                return Err(ParamError {
-                    name: "waveform",
-                    value: other as f64,
-                    allowed: "waveform must be 1..6".into(),
-                });
-            }
+            Waveform::Constant | Waveform::Step | Waveform::Sine | Waveform::Table => {}
         }
         Ok(())
     }
 
     fn initialize(&mut self, ctx: &mut Context) -> Result<(), ModelError> {
-        if self.waveform == 6 {
+        if self.waveform == Waveform::Table {
             let path = self
                 .table_path(ctx.resource_dir())
                 .map_err(ModelError::Failed)?;
@@ -505,7 +551,7 @@ mod tests {
         assert!(parse_steps("1-4").unwrap_err().contains("not `time:level`"));
         assert!(parse_steps("1:a").unwrap_err().contains("level `a`"));
         let mut m = SignalSourceFmu::new();
-        m.waveform = 5;
+        m.waveform = Waveform::RampedSteps;
         m.ramp_steps = "2:1;1:0".into();
         assert_eq!(m.validate().unwrap_err().name, "ramp_steps");
         m.ramp_steps = "1:1".into();

@@ -5,54 +5,79 @@
 //! AksIM-2 readings (18 bit parallel on EC90 actuators, 20 bit specular on EC45), converted
 //! to rad, wrapped to [−π, π], combined into Δθ and multiplied by `configured_stiffness`.
 
-use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};
+use fmu_export::{
+    Context, EnumItems, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable,
+};
 use sea_physics::{
     EncoderMounting, Spring, SpringInputs, SpringOutputs, SpringParams, SpringPreset,
 };
 use serde::{Deserialize, Serialize};
 
-pub static SPRING_PRESET: EnumType = EnumType {
-    name: "SpringPreset",
-    description: "Compliant element (thesis Table 2.6 and Tables 3.5-3.8)",
-    items: &[
-        ("STA", 1, "steel star, EC90, 1073 N.m/rad"),
-        ("SPT2P", 2, "titanium spiral two pins, EC90, 385 N.m/rad"),
-        ("SPT1P", 3, "titanium spiral single pin, EC45, 988 N.m/rad"),
-        ("FSJ45A01", 4, "3-dof bench joint 1, 901.52 N.m/rad"),
-        ("FSJ45A02", 5, "3-dof bench joint 2, 838.02 N.m/rad"),
-        ("FSJ45A03", 6, "3-dof bench joint 3, 950.05 N.m/rad"),
-        ("FSJ45A04", 7, "3-dof bench joint 4, 987.14 N.m/rad"),
-    ],
-};
-
-pub static ENCODER_MOUNTING: EnumType = EnumType {
-    name: "EncoderMounting",
-    description: "How the load-side encoder faces the gear-side one",
-    items: &[
-        (
-            "parallel",
-            1,
-            "reads +theta: delta = reading1 - reading2 (EC90 actuators)",
-        ),
-        (
-            "specular",
-            2,
-            "reads -theta: delta = reading1 + reading2 (EC45 actuators)",
-        ),
-    ],
-};
-
-fn preset_of(v: i32) -> SpringPreset {
-    match v {
-        1 => SpringPreset::Sta,
-        2 => SpringPreset::Spt2p,
-        4 => SpringPreset::Fsj45a01,
-        5 => SpringPreset::Fsj45a02,
-        6 => SpringPreset::Fsj45a03,
-        7 => SpringPreset::Fsj45a04,
-        _ => SpringPreset::Spt1p,
-    }
+/// Value references, named (as the Reference FMUs' `config.h`). 0 is `time`; the
+/// overridable constants keep their numbers in the `overridable_parameters!` table.
+pub mod vr {
+    pub const GEAR_ANGLE: u32 = 1;
+    pub const GEAR_SPEED: u32 = 2;
+    pub const LOAD_ANGLE: u32 = 3;
+    pub const LOAD_SPEED: u32 = 4;
+    pub const TORQUE: u32 = 10;
+    pub const DEFLECTION: u32 = 11;
+    pub const DEFLECTION_RATE: u32 = 12;
+    pub const SENSED_DEFLECTION: u32 = 13;
+    pub const SENSED_TORQUE: u32 = 14;
+    pub const GEAR_ENCODER_TICKS: u32 = 15;
+    pub const LOAD_ENCODER_TICKS: u32 = 16;
+    pub const POTENTIAL_ENERGY: u32 = 17;
+    pub const DISSIPATED_ENERGY: u32 = 18;
+    pub const PRESET: u32 = 100;
+    pub const ENCODER_BITS: u32 = 120;
+    pub const LOAD_ENCODER_MOUNTING: u32 = 121;
 }
+
+pub static SPRING_PRESET: EnumItems<SpringPreset> = EnumItems {
+    variants: &[
+        SpringPreset::Sta,
+        SpringPreset::Spt2p,
+        SpringPreset::Spt1p,
+        SpringPreset::Fsj45a01,
+        SpringPreset::Fsj45a02,
+        SpringPreset::Fsj45a03,
+        SpringPreset::Fsj45a04,
+    ],
+    ty: EnumType {
+        name: "SpringPreset",
+        description: "Compliant element (thesis Table 2.6 and Tables 3.5-3.8)",
+        items: &[
+            ("STA", 1, "steel star, EC90, 1073 N.m/rad"),
+            ("SPT2P", 2, "titanium spiral two pins, EC90, 385 N.m/rad"),
+            ("SPT1P", 3, "titanium spiral single pin, EC45, 988 N.m/rad"),
+            ("FSJ45A01", 4, "3-dof bench joint 1, 901.52 N.m/rad"),
+            ("FSJ45A02", 5, "3-dof bench joint 2, 838.02 N.m/rad"),
+            ("FSJ45A03", 6, "3-dof bench joint 3, 950.05 N.m/rad"),
+            ("FSJ45A04", 7, "3-dof bench joint 4, 987.14 N.m/rad"),
+        ],
+    },
+};
+
+pub static ENCODER_MOUNTING: EnumItems<EncoderMounting> = EnumItems {
+    variants: &[EncoderMounting::Parallel, EncoderMounting::Specular],
+    ty: EnumType {
+        name: "EncoderMounting",
+        description: "How the load-side encoder faces the gear-side one",
+        items: &[
+            (
+                "parallel",
+                1,
+                "reads +theta: delta = reading1 - reading2 (EC90 actuators)",
+            ),
+            (
+                "specular",
+                2,
+                "reads -theta: delta = reading1 + reading2 (EC45 actuators)",
+            ),
+        ],
+    },
+};
 
 fmu_export::overridable_parameters! {
     model: SpringFmu, params: SpringParams;
@@ -67,11 +92,11 @@ fmu_export::overridable_parameters! {
 
 #[derive(Clone, Serialize, Deserialize)]
 pub struct SpringFmu {
-    preset: i32,
+    preset: SpringPreset,
     overrides: Vec<Option<f64>>,
     /// `None`: the preset's (18 bit on EC90 springs, 20 bit on EC45 ones).
     encoder_bits: Option<i32>,
-    mounting: Option<i32>,
+    mounting: Option<EncoderMounting>,
     params: SpringParams,
     inputs: SpringInputs,
     spring: Spring,
@@ -80,7 +105,7 @@ pub struct SpringFmu {
 
 impl SpringFmu {
     fn resolve(&mut self) {
-        let mut p = SpringParams::preset(preset_of(self.preset));
+        let mut p = SpringParams::preset(self.preset);
         let preset_k = p.stiffness;
         fmu_export::apply_overrides(&mut p, OVERRIDABLE_FIELDS, &self.overrides);
         // Derived defaults follow an overridden stiffness unless set themselves.
@@ -95,11 +120,7 @@ impl SpringFmu {
             p.encoder_bits = u32::try_from(bits).unwrap_or(0);
         }
         if let Some(m) = self.mounting {
-            p.load_encoder_mounting = if m == 1 {
-                EncoderMounting::Parallel
-            } else {
-                EncoderMounting::Specular
-            };
+            p.load_encoder_mounting = m;
         }
         self.params = p;
         if let Ok(s) = Spring::new(self.params.clone()) {
@@ -112,108 +133,107 @@ impl SpringFmu {
     }
 }
 
-fn param_error(e: sea_physics::ParamError) -> ParamError {
-    ParamError {
-        name: e.name,
-        value: e.value,
-        allowed: e.allowed,
-    }
-}
-
-pub const GEAR_ANGLE: u32 = 1;
-pub const GEAR_SPEED: u32 = 2;
-pub const LOAD_ANGLE: u32 = 3;
-pub const LOAD_SPEED: u32 = 4;
+pub const GEAR_ANGLE: u32 = vr::GEAR_ANGLE;
+pub const GEAR_SPEED: u32 = vr::GEAR_SPEED;
+pub const LOAD_ANGLE: u32 = vr::LOAD_ANGLE;
+pub const LOAD_SPEED: u32 = vr::LOAD_SPEED;
 
 static VARIABLES: std::sync::LazyLock<Vec<Variable<SpringFmu>>> = std::sync::LazyLock::new(|| {
     let mut v = vec![
-        Variable::float64("gear_angle", GEAR_ANGLE, |m: &SpringFmu| m.inputs.gear_angle)
+        Variable::float64("gear_angle", vr::GEAR_ANGLE, |m: &SpringFmu| m.inputs.gear_angle)
             .set_f64(|m, x| m.inputs.gear_angle = x)
             .input()
             .unit("rad")
+            .range(-sea_physics::input_limits::ANGLE, sea_physics::input_limits::ANGLE)
             .describe("Gear output (spring input side) angle"),
-        Variable::float64("gear_speed", GEAR_SPEED, |m: &SpringFmu| m.inputs.gear_speed)
+        Variable::float64("gear_speed", vr::GEAR_SPEED, |m: &SpringFmu| m.inputs.gear_speed)
             .set_f64(|m, x| m.inputs.gear_speed = x)
             .input()
             .unit("rad/s")
+            .range(-sea_physics::input_limits::SPEED, sea_physics::input_limits::SPEED)
             .describe("Gear output speed"),
-        Variable::float64("load_angle", LOAD_ANGLE, |m: &SpringFmu| m.inputs.load_angle)
+        Variable::float64("load_angle", vr::LOAD_ANGLE, |m: &SpringFmu| m.inputs.load_angle)
             .set_f64(|m, x| m.inputs.load_angle = x)
             .input()
             .unit("rad")
+            .range(-sea_physics::input_limits::ANGLE, sea_physics::input_limits::ANGLE)
             .describe("Load-side angle"),
-        Variable::float64("load_speed", LOAD_SPEED, |m: &SpringFmu| m.inputs.load_speed)
+        Variable::float64("load_speed", vr::LOAD_SPEED, |m: &SpringFmu| m.inputs.load_speed)
             .set_f64(|m, x| m.inputs.load_speed = x)
             .input()
             .unit("rad/s")
+            .range(-sea_physics::input_limits::SPEED, sea_physics::input_limits::SPEED)
             .describe("Load-side speed"),
-        Variable::float64("torque", 10, |m: &SpringFmu| m.out.torque)
+        Variable::float64("torque", vr::TORQUE, |m: &SpringFmu| m.out.torque)
             .output()
             .unit("N.m")
-            .depends_on(&[GEAR_ANGLE, GEAR_SPEED, LOAD_ANGLE, LOAD_SPEED])
+            .depends_on(&[vr::GEAR_ANGLE, vr::GEAR_SPEED, vr::LOAD_ANGLE, vr::LOAD_SPEED])
             .describe("Physical spring torque K*delta + c*delta_rate + hysteresis (acts against the gear, drives the load)"),
-        Variable::float64("deflection", 11, |m: &SpringFmu| m.out.deflection)
+        Variable::float64("deflection", vr::DEFLECTION, |m: &SpringFmu| m.out.deflection)
             .output()
             .unit("rad")
-            .depends_on(&[GEAR_ANGLE, LOAD_ANGLE])
+            .depends_on(&[vr::GEAR_ANGLE, vr::LOAD_ANGLE])
             .describe("True deflection gear_angle - load_angle"),
-        Variable::float64("deflection_rate", 12, |m: &SpringFmu| m.out.deflection_rate)
+        Variable::float64("deflection_rate", vr::DEFLECTION_RATE, |m: &SpringFmu| m.out.deflection_rate)
             .output()
             .unit("rad/s")
-            .depends_on(&[GEAR_SPEED, LOAD_SPEED])
+            .depends_on(&[vr::GEAR_SPEED, vr::LOAD_SPEED])
             .describe("Deflection rate"),
-        Variable::float64("sensed_deflection", 13, |m: &SpringFmu| m.out.sensed_deflection)
+        Variable::float64("sensed_deflection", vr::SENSED_DEFLECTION, |m: &SpringFmu| m.out.sensed_deflection)
             .output()
             .unit("rad")
-            .depends_on(&[GEAR_ANGLE, LOAD_ANGLE])
+            .depends_on(&[vr::GEAR_ANGLE, vr::LOAD_ANGLE])
             .describe("Deflection from the two quantised, wrapped AksIM-2 readings"),
-        Variable::float64("sensed_torque", 14, |m: &SpringFmu| m.out.sensed_torque)
+        Variable::float64("sensed_torque", vr::SENSED_TORQUE, |m: &SpringFmu| m.out.sensed_torque)
             .output()
             .unit("N.m")
-            .depends_on(&[GEAR_ANGLE, LOAD_ANGLE])
+            .depends_on(&[vr::GEAR_ANGLE, vr::LOAD_ANGLE])
             .describe("Torque as the bench senses it: configured_stiffness * sensed_deflection"),
-        Variable::int32("gear_encoder_ticks", 15, |m: &SpringFmu| m.out.gear_encoder_ticks as i32)
+        Variable::int32("gear_encoder_ticks", vr::GEAR_ENCODER_TICKS, |m: &SpringFmu| m.out.gear_encoder_ticks as i32)
             .output()
             .discrete()
-            .depends_on(&[GEAR_ANGLE])
+            .depends_on(&[vr::GEAR_ANGLE])
             .describe("Raw gear-side encoder reading [ticks]"),
-        Variable::int32("load_encoder_ticks", 16, |m: &SpringFmu| m.out.load_encoder_ticks as i32)
+        Variable::int32("load_encoder_ticks", vr::LOAD_ENCODER_TICKS, |m: &SpringFmu| m.out.load_encoder_ticks as i32)
             .output()
             .discrete()
-            .depends_on(&[LOAD_ANGLE])
+            .depends_on(&[vr::LOAD_ANGLE])
             .describe("Raw load-side encoder reading [ticks]"),
-        Variable::float64("potential_energy", 17, |m: &SpringFmu| m.out.potential_energy)
+        Variable::float64("potential_energy", vr::POTENTIAL_ENERGY, |m: &SpringFmu| m.out.potential_energy)
             .output()
             .unit("J")
-            .depends_on(&[GEAR_ANGLE, LOAD_ANGLE])
+            .depends_on(&[vr::GEAR_ANGLE, vr::LOAD_ANGLE])
             .describe("Elastic energy K*delta^2/2"),
-        Variable::float64("dissipated_energy", 18, |m: &SpringFmu| m.out.dissipated_energy)
+        Variable::float64("dissipated_energy", vr::DISSIPATED_ENERGY, |m: &SpringFmu| m.out.dissipated_energy)
             .output()
             .unit("J")
             .describe("Energy dissipated by hysteresis since the start"),
-        Variable::enumeration("preset", 100, &SPRING_PRESET, |m: &SpringFmu| m.preset)
-            .set_i32(|m, v| {
-                m.preset = v;
+        Variable::enumeration("preset", vr::PRESET, &SPRING_PRESET.ty, |m: &SpringFmu| {
+            SPRING_PRESET.value_of(m.preset)
+        })
+        .set_i32(|m, v| {
+            if let Some(preset) = SPRING_PRESET.from_value(v) {
+                m.preset = preset;
                 m.resolve();
-            })
+            }
+        })
             .parameter()
             .describe("Compliant element preset; values not set explicitly come from it"),
-        Variable::int32("encoder_bits", 120, |m: &SpringFmu| m.params.encoder_bits as i32)
+        Variable::int32("encoder_bits", vr::ENCODER_BITS, |m: &SpringFmu| m.params.encoder_bits as i32)
             .set_i32(|m, v| {
                 m.encoder_bits = Some(v);
                 m.resolve();
             })
             .parameter()
             .describe("AksIM-2 resolution in bits (preset: 18 on EC90 springs, 20 on EC45 ones)"),
-        Variable::enumeration("load_encoder_mounting", 121, &ENCODER_MOUNTING, |m: &SpringFmu| {
-            match m.params.load_encoder_mounting {
-                EncoderMounting::Parallel => 1,
-                EncoderMounting::Specular => 2,
-            }
+        Variable::enumeration("load_encoder_mounting", vr::LOAD_ENCODER_MOUNTING, &ENCODER_MOUNTING.ty, |m: &SpringFmu| {
+            ENCODER_MOUNTING.value_of(m.params.load_encoder_mounting)
         })
         .set_i32(|m, v| {
-            m.mounting = Some(v);
-            m.resolve();
+            if let Some(mounting) = ENCODER_MOUNTING.from_value(v) {
+                m.mounting = Some(mounting);
+                m.resolve();
+            }
         })
         .parameter()
         .describe("Mounting of the load-side encoder (preset: parallel on EC90, specular on EC45)"),
@@ -224,14 +244,14 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<SpringFmu>>> = std::sync::Laz
 
 impl FmuModel for SpringFmu {
     const MODEL_IDENTIFIER: &'static str = "Spring";
-    const INSTANTIATION_TOKEN: &'static str = "{exocosim-Spring-0.1.0-1}";
+    const INSTANTIATION_TOKEN: &'static str = "{exocosim-Spring-0.1.0-2}";
     const DESCRIPTION: &'static str = "SEA torsional compliant element (STA, SPT2P, SPT1P, FSJ45A01-04) with AksIM-2 encoder-pair torque sensing";
     const DOCUMENTATION_HTML: &'static str = include_str!("../documentation.html");
 
     fn new() -> Self {
         let params = SpringParams::preset(SpringPreset::Spt1p);
         SpringFmu {
-            preset: 3,
+            preset: SpringPreset::Spt1p,
             overrides: vec![None; OVERRIDABLE_FIELDS.len()],
             encoder_bits: None,
             mounting: None,
@@ -247,16 +267,28 @@ impl FmuModel for SpringFmu {
     }
 
     fn validate(&self) -> Result<(), ParamError> {
-        self.params.validate().map_err(param_error)
+        self.params
+            .validate()
+            .map_err(|e| fmu_export::param_error!(e))
     }
 
     fn initialize(&mut self, _ctx: &mut Context) -> Result<(), ModelError> {
-        self.spring = Spring::new(self.params.clone()).map_err(param_error)?;
+        self.spring = Spring::new(self.params.clone()).map_err(|e| fmu_export::param_error!(e))?;
         Ok(())
     }
 
     fn update_outputs(&mut self) {
         self.out = self.spring.outputs(&self.inputs);
+    }
+
+    fn validate_state(&self) -> Result<(), ModelError> {
+        // A restored state must run the spring its declared parameters describe.
+        if self.spring.params() != &self.params {
+            return Err(ModelError::Failed(
+                "the spring's constants differ from its declared parameters".into(),
+            ));
+        }
+        Ok(())
     }
 
     fn do_step(&mut self, _ctx: &mut Context, _t: f64, h: f64) -> Result<StepResult, ModelError> {

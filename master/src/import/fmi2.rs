@@ -4,21 +4,19 @@
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::Path;
 
+use super::common::{
+    DISCARD, FMI2_STATE, Guard, OK, StateFns, WARNING, opt, req, shared_instance_methods,
+};
 use super::logging::{self, Fmi2LogEnv, LogContext};
-use super::{Claim, ImportError, check_len};
+use super::{Claim, ImportError};
 use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
-use crate::model_description::ModelDescription;
+use crate::model_description::{CoSimulationCapabilities, ModelDescription};
 
 type Component = *mut c_void;
-type FmuState = *mut c_void;
 type Vr = u32; // fmi2ValueReference = unsigned int
 type Status = c_int; // fmi2Status enum
 type Boolean = c_int; // fmi2Boolean
 
-const OK: Status = 0;
-const WARNING: Status = 1;
-const DISCARD: Status = 2;
-const FATAL: Status = 4;
 const CO_SIMULATION: c_int = 1; // fmi2Type::fmi2CoSimulation
 const STATUS_KIND_TERMINATED: c_int = 3; // fmi2StatusKind::fmi2Terminated
 
@@ -51,11 +49,6 @@ type SetupExperimentFn = unsafe extern "C" fn(Component, Boolean, f64, f64, Bool
 type ComponentFn = unsafe extern "C" fn(Component) -> Status;
 type GetFn<T> = unsafe extern "C" fn(Component, *const Vr, usize, *mut T) -> Status;
 type SetFn<T> = unsafe extern "C" fn(Component, *const Vr, usize, *const T) -> Status;
-type GetStateFn = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
-type SetStateFn = unsafe extern "C" fn(Component, FmuState) -> Status;
-type StateSizeFn = unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status;
-type SerializeFn = unsafe extern "C" fn(Component, FmuState, *mut c_char, usize) -> Status;
-type DeserializeFn = unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuState) -> Status;
 type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
 type GetBooleanStatusFn = unsafe extern "C" fn(Component, c_int, *mut Boolean) -> Status;
 
@@ -79,32 +72,14 @@ pub(super) struct Api {
     set_integer: Option<SetFn<c_int>>,
     set_boolean: Option<SetFn<Boolean>>,
     set_string: Option<SetFn<*const c_char>>,
-    get_fmu_state: Option<GetStateFn>,
-    set_fmu_state: Option<SetStateFn>,
-    free_fmu_state: Option<GetStateFn>,
-    serialized_fmu_state_size: Option<StateSizeFn>,
-    serialize_fmu_state: Option<SerializeFn>,
-    deserialize_fmu_state: Option<DeserializeFn>,
+    /// The FMU-state functions.
+    state: StateFns,
     do_step: Option<DoStepFn>,
     get_boolean_status: Option<GetBooleanStatusFn>,
 }
 
 impl Api {
     pub(super) fn load(lib: &libloading::Library, path: &Path) -> Result<Api, ImportError> {
-        fn opt<T: Copy>(lib: &libloading::Library, name: &str) -> Option<T> {
-            // SAFETY: the symbol type is the FMI 2.0 signature of that function name.
-            unsafe { lib.get::<T>(name.as_bytes()) }.ok().map(|s| *s)
-        }
-        fn req<T: Copy>(
-            lib: &libloading::Library,
-            path: &Path,
-            name: &'static str,
-        ) -> Result<T, ImportError> {
-            opt(lib, name).ok_or_else(|| ImportError::MissingRequiredFunction {
-                library: path.to_path_buf(),
-                function: name,
-            })
-        }
         Ok(Api {
             instantiate: req(lib, path, "fmi2Instantiate")?,
             free_instance: req(lib, path, "fmi2FreeInstance")?,
@@ -122,12 +97,7 @@ impl Api {
             set_integer: opt(lib, "fmi2SetInteger"),
             set_boolean: opt(lib, "fmi2SetBoolean"),
             set_string: opt(lib, "fmi2SetString"),
-            get_fmu_state: opt(lib, "fmi2GetFMUstate"),
-            set_fmu_state: opt(lib, "fmi2SetFMUstate"),
-            free_fmu_state: opt(lib, "fmi2FreeFMUstate"),
-            serialized_fmu_state_size: opt(lib, "fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: opt(lib, "fmi2SerializeFMUstate"),
-            deserialize_fmu_state: opt(lib, "fmi2DeSerializeFMUstate"),
+            state: StateFns::load(lib, FMI2_STATE),
             do_step: opt(lib, "fmi2DoStep"),
             get_boolean_status: opt(lib, "fmi2GetBooleanStatus"),
         })
@@ -156,11 +126,9 @@ pub struct Fmi2Instance {
     api: Api,
     component: Component,
     env: *mut Env,
-    name: String,
+    /// Name, Fatal latch and FMU states.
+    guard: Guard,
     phase: Phase,
-    /// After `fmi2Fatal` no function may be called any more (not even FreeInstance).
-    fatal: bool,
-    states: Vec<FmuState>,
     // Strings passed to fmi2Instantiate: kept, since some FMUs keep the pointers.
     _c_strings: [CString; 3],
     ints: Vec<c_int>,
@@ -211,6 +179,8 @@ impl Fmi2Instance {
         }));
         // SAFETY: env was just allocated; the environment points at its own first field.
         unsafe { (*env).callbacks.component_environment = env.cast() };
+        // SAFETY: env was just allocated and is freed only after fmi2FreeInstance.
+        let callbacks = unsafe { &raw const (*env).callbacks };
         // SAFETY: FMI 2.0 signature; all pointers are valid NUL-terminated strings or our
         // callback block, which lives until after fmi2FreeInstance.
         let component = unsafe {
@@ -219,7 +189,7 @@ impl Fmi2Instance {
                 CO_SIMULATION,
                 c_guid.as_ptr(),
                 c_resources.as_ptr(),
-                &(*env).callbacks,
+                callbacks,
                 0,
                 Boolean::from(logging_on),
             )
@@ -237,10 +207,8 @@ impl Fmi2Instance {
             api,
             component,
             env,
-            name: instance_name.to_string(),
+            guard: Guard::new(instance_name, "fmi2"),
             phase: Phase::Instantiated,
-            fatal: false,
-            states: Vec::new(),
             _c_strings: [c_name, c_guid, c_resources],
             ints: Vec::new(),
             strs: Vec::new(),
@@ -250,121 +218,55 @@ impl Fmi2Instance {
             // nCategories = 0: all categories.
             // SAFETY: FMI 2.0 signature, valid component.
             let s = unsafe { f(inst.component, 1, 0, std::ptr::null()) };
-            inst.check("fmi2SetDebugLogging", s)?;
+            inst.guard.check("fmi2SetDebugLogging", s)?;
         }
         Ok(inst)
     }
 
-    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmuError> {
-        match status {
-            OK | WARNING => Ok(()),
-            s => {
-                if s == FATAL {
-                    self.fatal = true;
-                }
-                Err(FmuError::Status {
-                    instance: self.name.clone(),
-                    function,
-                    status: logging::status_name("fmi2", s),
-                })
-            }
-        }
-    }
-
-    fn missing(&self, function: &'static str) -> FmuError {
-        FmuError::MissingFunction {
-            instance: self.name.clone(),
-            function,
-        }
-    }
-
-    fn other(&self, message: String) -> FmuError {
-        FmuError::Other {
-            instance: self.name.clone(),
-            message,
-        }
-    }
-
-    fn alive(&self, function: &'static str) -> Result<(), FmuError> {
-        if self.fatal {
-            Err(self.other(format!(
-                "{function}: not called, the FMU reported fmi2Fatal earlier"
-            )))
-        } else {
-            Ok(())
-        }
-    }
-
+    /// Calls an `fmi2…(component)` function (enter/exit initialization, terminate, reset).
     fn call_component(
         &mut self,
         f: Option<ComponentFn>,
         function: &'static str,
     ) -> Result<(), FmuError> {
-        self.alive(function)?;
-        let f = f.ok_or_else(|| self.missing(function))?;
+        let c = self.component;
         // SAFETY: FMI 2.0 signature, valid component.
-        let s = unsafe { f(self.component) };
-        self.check(function, s)
+        self.guard.call(function, f, |f| unsafe { f(c) })
     }
 
-    fn require_state_support(&self, function: &'static str) -> Result<(), FmuError> {
+    /// Whether the model description's Co-Simulation element declares a capability.
+    fn declares(&self, flag: impl Fn(&CoSimulationCapabilities) -> bool) -> bool {
         let cs = self.fmu.model_description().co_simulation.as_ref();
-        if cs.is_some_and(|c| c.can_get_and_set_fmu_state) {
-            Ok(())
-        } else {
-            Err(self.other(format!(
-                "{function}: the FMU does not declare canGetAndSetFMUstate"
-            )))
-        }
-    }
-
-    fn known_state(&self, state: SavedState) -> Result<usize, FmuError> {
-        self.states
-            .iter()
-            .position(|p| *p as usize == state.0)
-            .ok_or_else(|| self.other(format!("unknown saved state {:#x}", state.0)))
-    }
-
-    fn add_state(&mut self, p: FmuState) -> SavedState {
-        self.states.push(p);
-        SavedState(p as usize)
+        cs.is_some_and(flag)
     }
 }
 
 impl CoSimInstance for Fmi2Instance {
-    fn instance_name(&self) -> &str {
-        &self.name
-    }
-
-    fn model_description(&self) -> &ModelDescription {
-        self.fmu.model_description()
-    }
-
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         const F: &str = "fmi2SetReal";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.set_real.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_real, vrs.len(), values.len())?;
         // SAFETY: both buffers hold vrs.len() elements (checked above).
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         const F: &str = "fmi2GetReal";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.get_real.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_real, vrs.len(), values.len())?;
         // SAFETY: both buffers hold vrs.len() elements (checked above).
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
         const F: &str = "fmi2SetInteger";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.set_integer.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_integer, vrs.len(), values.len())?;
         let mut buf = std::mem::take(&mut self.ints);
         buf.clear();
         for (vr, v) in vrs.iter().zip(values) {
@@ -372,7 +274,7 @@ impl CoSimInstance for Fmi2Instance {
                 Ok(x) => buf.push(x),
                 Err(_) => {
                     self.ints = buf;
-                    return Err(self.other(format!(
+                    return Err(self.guard.other(format!(
                         "{F}: value {v} for value reference {vr} does not fit fmi2Integer (32 bits)"
                     )));
                 }
@@ -381,14 +283,14 @@ impl CoSimInstance for Fmi2Instance {
         // SAFETY: both buffers hold vrs.len() elements.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_ptr()) };
         self.ints = buf;
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
         const F: &str = "fmi2GetInteger";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.get_integer.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_integer, vrs.len(), values.len())?;
         let mut buf = std::mem::take(&mut self.ints);
         buf.clear();
         buf.resize(vrs.len(), 0);
@@ -398,28 +300,28 @@ impl CoSimInstance for Fmi2Instance {
             *out = i64::from(*v);
         }
         self.ints = buf;
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         const F: &str = "fmi2SetBoolean";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.set_boolean.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_boolean, vrs.len(), values.len())?;
         let mut buf = std::mem::take(&mut self.ints);
         buf.clear();
         buf.extend(values.iter().map(|b| Boolean::from(*b)));
         // SAFETY: both buffers hold vrs.len() elements.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_ptr()) };
         self.ints = buf;
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
         const F: &str = "fmi2GetBoolean";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.get_boolean.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_boolean, vrs.len(), values.len())?;
         let mut buf = std::mem::take(&mut self.ints);
         buf.clear();
         buf.resize(vrs.len(), 0);
@@ -429,36 +331,39 @@ impl CoSimInstance for Fmi2Instance {
             *out = *v != 0;
         }
         self.ints = buf;
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), FmuError> {
         const F: &str = "fmi2SetString";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.set_string.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_string, vrs.len(), values.len())?;
         let owned: Vec<CString> = values
             .iter()
             .map(|v| CString::new(v.as_str()))
             .collect::<Result<_, _>>()
-            .map_err(|_| self.other(format!("{F}: a value contains a NUL byte")))?;
+            .map_err(|_| {
+                self.guard
+                    .other(format!("{F}: a value contains a NUL byte"))
+            })?;
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> Result<(), FmuError> {
         const F: &str = "fmi2GetString";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
-        let f = self.api.get_string.ok_or_else(|| self.missing(F))?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_string, vrs.len(), values.len())?;
         let mut buf = std::mem::take(&mut self.strs);
         buf.clear();
         buf.resize(vrs.len(), std::ptr::null());
         // SAFETY: both buffers hold vrs.len() elements.
         let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()) };
-        let result = self.check(F, s);
+        let result = self.guard.check(F, s);
         if result.is_ok() {
             // The FMU owns these strings only until the next call into it: copy them now.
             for (out, p) in values.iter_mut().zip(&buf) {
@@ -481,21 +386,21 @@ impl CoSimInstance for Fmi2Instance {
         stop_time: Option<f64>,
         tolerance: Option<f64>,
     ) -> Result<(), FmuError> {
-        const F: &str = "fmi2SetupExperiment";
-        self.alive(F)?;
-        let f = self.api.setup_experiment.ok_or_else(|| self.missing(F))?;
-        // SAFETY: FMI 2.0 signature, valid component.
-        let s = unsafe {
-            f(
-                self.component,
-                Boolean::from(tolerance.is_some()),
-                tolerance.unwrap_or(0.0),
-                start_time,
-                Boolean::from(stop_time.is_some()),
-                stop_time.unwrap_or(0.0),
-            )
-        };
-        self.check(F, s)?;
+        let c = self.component;
+        self.guard
+            .call("fmi2SetupExperiment", self.api.setup_experiment, |f| {
+                // SAFETY: FMI 2.0 signature, valid component.
+                unsafe {
+                    f(
+                        c,
+                        Boolean::from(tolerance.is_some()),
+                        tolerance.unwrap_or(0.0),
+                        start_time,
+                        Boolean::from(stop_time.is_some()),
+                        stop_time.unwrap_or(0.0),
+                    )
+                }
+            })?;
         self.call_component(
             self.api.enter_initialization_mode,
             "fmi2EnterInitializationMode",
@@ -504,19 +409,9 @@ impl CoSimInstance for Fmi2Instance {
         Ok(())
     }
 
-    fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        self.call_component(
-            self.api.exit_initialization_mode,
-            "fmi2ExitInitializationMode",
-        )?;
-        self.phase = Phase::Stepping;
-        Ok(())
-    }
-
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Result<StepOutcome, FmuError> {
         const F: &str = "fmi2DoStep";
-        self.alive(F)?;
-        let f = self.api.do_step.ok_or_else(|| self.missing(F))?;
+        let f = self.guard.prepare(F, self.api.do_step)?;
         // noSetFMUStatePriorToCurrentPoint = false: the master may restore earlier states.
         // SAFETY: FMI 2.0 signature, valid component.
         let s = unsafe { f(self.component, current_time, step_size, 0) };
@@ -533,137 +428,28 @@ impl CoSimInstance for Fmi2Instance {
             }
             return Ok(StepOutcome::Discarded);
         }
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         Ok(StepOutcome::Completed)
     }
 
-    fn terminate(&mut self) -> Result<(), FmuError> {
-        self.call_component(self.api.terminate, "fmi2Terminate")?;
-        self.phase = Phase::Terminated;
-        Ok(())
-    }
-
-    fn reset(&mut self) -> Result<(), FmuError> {
-        self.call_component(self.api.reset, "fmi2Reset")?;
-        self.phase = Phase::Instantiated;
-        Ok(())
-    }
-
-    fn can_save_state(&self) -> bool {
-        self.fmu
-            .model_description()
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_get_and_set_fmu_state)
-            && self.api.get_fmu_state.is_some()
-            && self.api.set_fmu_state.is_some()
-            && self.api.free_fmu_state.is_some()
-    }
-
-    fn save_state(&mut self) -> Result<SavedState, FmuError> {
-        const F: &str = "fmi2GetFMUstate";
-        self.alive(F)?;
-        let f = self.api.get_fmu_state.ok_or_else(|| self.missing(F))?;
-        self.require_state_support(F)?;
-        let mut state: FmuState = std::ptr::null_mut();
-        // SAFETY: FMI 2.0 signature; a null state asks the FMU to allocate a new one.
-        let s = unsafe { f(self.component, &mut state) };
-        self.check(F, s)?;
-        Ok(self.add_state(state))
-    }
-
-    fn restore_state(&mut self, state: SavedState) -> Result<(), FmuError> {
-        const F: &str = "fmi2SetFMUstate";
-        self.alive(F)?;
-        let f = self.api.set_fmu_state.ok_or_else(|| self.missing(F))?;
-        let i = self.known_state(state)?;
-        // SAFETY: the state was made by this instance and not freed.
-        let s = unsafe { f(self.component, self.states[i]) };
-        self.check(F, s)
-    }
-
-    fn free_state(&mut self, state: SavedState) -> Result<(), FmuError> {
-        const F: &str = "fmi2FreeFMUstate";
-        self.alive(F)?;
-        let f = self.api.free_fmu_state.ok_or_else(|| self.missing(F))?;
-        let i = self.known_state(state)?;
-        let mut p = self.states.swap_remove(i);
-        // SAFETY: the state was made by this instance and not freed.
-        let s = unsafe { f(self.component, &mut p) };
-        self.check(F, s)
-    }
-
-    fn serialize_state(&mut self, state: SavedState) -> Result<Vec<u8>, FmuError> {
-        const SIZE: &str = "fmi2SerializedFMUstateSize";
-        const F: &str = "fmi2SerializeFMUstate";
-        self.alive(F)?;
-        let size_fn = self
-            .api
-            .serialized_fmu_state_size
-            .ok_or_else(|| self.missing(SIZE))?;
-        let f = self
-            .api
-            .serialize_fmu_state
-            .ok_or_else(|| self.missing(F))?;
-        if !self
-            .fmu
-            .model_description()
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_serialize_fmu_state)
-        {
-            return Err(self.other(format!(
-                "{F}: the FMU does not declare canSerializeFMUstate"
-            )));
-        }
-        let p = self.states[self.known_state(state)?];
-        let mut size = 0usize;
-        // SAFETY: FMI 2.0 signature, valid state and out pointer.
-        let s = unsafe { size_fn(self.component, p, &mut size) };
-        self.check(SIZE, s)?;
-        let mut bytes = vec![0u8; size];
-        // SAFETY: the buffer holds `size` bytes, as the FMU asked.
-        let s = unsafe { f(self.component, p, bytes.as_mut_ptr().cast(), size) };
-        self.check(F, s)?;
-        Ok(bytes)
-    }
-
-    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<SavedState, FmuError> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        self.alive(F)?;
-        let f = self
-            .api
-            .deserialize_fmu_state
-            .ok_or_else(|| self.missing(F))?;
-        let mut state: FmuState = std::ptr::null_mut();
-        // SAFETY: the buffer holds bytes.len() bytes; null state → the FMU allocates.
-        let s = unsafe {
-            f(
-                self.component,
-                bytes.as_ptr().cast(),
-                bytes.len(),
-                &mut state,
-            )
-        };
-        self.check(F, s)?;
-        Ok(self.add_state(state))
-    }
+    shared_instance_methods!(
+        component,
+        call_component,
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2Reset"
+    );
 }
 
 impl Drop for Fmi2Instance {
     fn drop(&mut self) {
-        if !self.fatal {
+        if !self.guard.fatal {
             if matches!(self.phase, Phase::Initialization | Phase::Stepping)
                 && let Err(e) = self.terminate()
             {
-                tracing::warn!(instance = %self.name, "while dropping the instance: {e}");
+                tracing::warn!(instance = %self.guard.name, "while dropping the instance: {e}");
             }
-            if let Some(free) = self.api.free_fmu_state {
-                for mut p in std::mem::take(&mut self.states) {
-                    // SAFETY: states made by this instance, not yet freed.
-                    unsafe { free(self.component, &mut p) };
-                }
-            }
+            self.guard.free_all_states(&self.api.state, self.component);
             // SAFETY: valid component, freed exactly once; no call into it follows.
             unsafe { (self.api.free_instance)(self.component) };
             // SAFETY: allocated in `new`; the FMU instance that used it is gone.
@@ -671,7 +457,7 @@ impl Drop for Fmi2Instance {
         } else {
             // After fmi2Fatal the FMU may not be called, so the instance cannot be freed;
             // the environment block is leaked with it, since the FMU may still hold it.
-            tracing::error!(instance = %self.name, "FMU reported fmi2Fatal: instance leaked");
+            tracing::error!(instance = %self.guard.name, "FMU reported fmi2Fatal: instance leaked");
         }
     }
 }

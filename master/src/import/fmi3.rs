@@ -5,20 +5,17 @@ use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::Path;
 
+use super::common::{DISCARD, FMI3_STATE, Guard, StateFns, opt, req, shared_instance_methods};
 use super::logging::{self, LogContext};
 use super::{Claim, ImportError, check_len};
 use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
-use crate::model_description::{DeclaredType, ModelDescription, ValueKind};
+use crate::model_description::{
+    CoSimulationCapabilities, DeclaredType, ModelDescription, ValueKind,
+};
 
 type Instance = *mut c_void;
-type FmuState = *mut c_void;
 type Vr = u32; // fmi3ValueReference = uint32_t
 type Status = c_int; // fmi3Status enum
-
-const OK: Status = 0;
-const WARNING: Status = 1;
-const DISCARD: Status = 2;
-const FATAL: Status = 4;
 
 type LogMessageFn = unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char);
 type IntermediateUpdateFn =
@@ -54,11 +51,6 @@ type SetBinaryFn = unsafe extern "C" fn(
     *const *const u8,
     usize,
 ) -> Status;
-type GetStateFn = unsafe extern "C" fn(Instance, *mut FmuState) -> Status;
-type SetStateFn = unsafe extern "C" fn(Instance, FmuState) -> Status;
-type StateSizeFn = unsafe extern "C" fn(Instance, FmuState, *mut usize) -> Status;
-type SerializeFn = unsafe extern "C" fn(Instance, FmuState, *mut u8, usize) -> Status;
-type DeserializeFn = unsafe extern "C" fn(Instance, *const u8, usize, *mut FmuState) -> Status;
 type DoStepFn = unsafe extern "C" fn(
     Instance,
     f64,       // currentCommunicationPoint
@@ -106,31 +98,13 @@ pub(super) struct Api {
     set_boolean: Option<SetFn<bool>>,
     set_string: Option<SetFn<*const c_char>>,
     set_binary: Option<SetBinaryFn>,
-    get_fmu_state: Option<GetStateFn>,
-    set_fmu_state: Option<SetStateFn>,
-    free_fmu_state: Option<GetStateFn>,
-    serialized_fmu_state_size: Option<StateSizeFn>,
-    serialize_fmu_state: Option<SerializeFn>,
-    deserialize_fmu_state: Option<DeserializeFn>,
+    /// The FMU-state functions.
+    state: StateFns,
     do_step: Option<DoStepFn>,
 }
 
 impl Api {
     pub(super) fn load(lib: &libloading::Library, path: &Path) -> Result<Api, ImportError> {
-        fn opt<T: Copy>(lib: &libloading::Library, name: &str) -> Option<T> {
-            // SAFETY: the symbol type is the FMI 3.0 signature of that function name.
-            unsafe { lib.get::<T>(name.as_bytes()) }.ok().map(|s| *s)
-        }
-        fn req<T: Copy>(
-            lib: &libloading::Library,
-            path: &Path,
-            name: &'static str,
-        ) -> Result<T, ImportError> {
-            opt(lib, name).ok_or_else(|| ImportError::MissingRequiredFunction {
-                library: path.to_path_buf(),
-                function: name,
-            })
-        }
         Ok(Api {
             instantiate: req(lib, path, "fmi3InstantiateCoSimulation")?,
             free_instance: req(lib, path, "fmi3FreeInstance")?,
@@ -165,12 +139,7 @@ impl Api {
             set_boolean: opt(lib, "fmi3SetBoolean"),
             set_string: opt(lib, "fmi3SetString"),
             set_binary: opt(lib, "fmi3SetBinary"),
-            get_fmu_state: opt(lib, "fmi3GetFMUState"),
-            set_fmu_state: opt(lib, "fmi3SetFMUState"),
-            free_fmu_state: opt(lib, "fmi3FreeFMUState"),
-            serialized_fmu_state_size: opt(lib, "fmi3SerializedFMUStateSize"),
-            serialize_fmu_state: opt(lib, "fmi3SerializeFMUState"),
-            deserialize_fmu_state: opt(lib, "fmi3DeserializeFMUState"),
+            state: StateFns::load(lib, FMI3_STATE),
             do_step: opt(lib, "fmi3DoStep"),
         })
     }
@@ -190,10 +159,9 @@ pub struct Fmi3Instance {
     instance: Instance,
     /// The `instanceEnvironment` given to the FMU; freed after `fmi3FreeInstance`.
     env: *mut LogContext,
-    name: String,
+    /// Name, Fatal latch and FMU states.
+    guard: Guard,
     phase: Phase,
-    fatal: bool,
-    states: Vec<FmuState>,
     /// Declared type of every (scalar) variable, by value reference (unique in FMI 3.0).
     types: HashMap<u32, DeclaredType>,
     _c_strings: [CString; 3],
@@ -211,7 +179,7 @@ type SetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &[T]) -> Result<(
 /// Call one typed FMI 3.0 getter and convert the values to the trait's carrier type.
 macro_rules! get_typed {
     ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $out:expr, $conv:expr) => {{
-        let f = $self.api.$field.ok_or_else(|| $self.missing($name))?;
+        let f = $self.api.$field.ok_or_else(|| $self.guard.missing($name))?;
         let vrs: &[u32] = $vrs;
         let mut buf: Vec<$cty> = vec![<$cty>::default(); vrs.len()];
         // SAFETY: both buffers hold vrs.len() elements; scalars only, so nValues = nvr.
@@ -224,7 +192,7 @@ macro_rules! get_typed {
                 vrs.len(),
             )
         };
-        $self.check($name, s)?;
+        $self.guard.check($name, s)?;
         for (o, v) in $out.iter_mut().zip(buf) {
             *o = $conv(v);
         }
@@ -235,12 +203,12 @@ macro_rules! get_typed {
 /// Call one typed FMI 3.0 setter after converting (range-checked) from the carrier type.
 macro_rules! set_typed {
     ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $vals:expr) => {{
-        let f = $self.api.$field.ok_or_else(|| $self.missing($name))?;
+        let f = $self.api.$field.ok_or_else(|| $self.guard.missing($name))?;
         let vrs: &[u32] = $vrs;
         let mut buf: Vec<$cty> = Vec::with_capacity(vrs.len());
         for (vr, v) in vrs.iter().zip($vals.iter()) {
             buf.push(<$cty>::try_from(*v).map_err(|_| {
-                $self.other(format!(
+                $self.guard.other(format!(
                     "{}: value {} for value reference {} does not fit {}",
                     $name,
                     v,
@@ -259,7 +227,7 @@ macro_rules! set_typed {
                 vrs.len(),
             )
         };
-        $self.check($name, s)
+        $self.guard.check($name, s)
     }};
 }
 
@@ -327,10 +295,8 @@ impl Fmi3Instance {
             api,
             instance,
             env,
-            name: instance_name.to_string(),
+            guard: Guard::new(instance_name, "fmi3"),
             phase: Phase::Instantiated,
-            fatal: false,
-            states: Vec::new(),
             types,
             _c_strings: [c_name, c_token, c_resources],
             fmu,
@@ -338,49 +304,9 @@ impl Fmi3Instance {
         if logging_on && let Some(f) = inst.api.set_debug_logging {
             // SAFETY: FMI 3.0 signature; nCategories = 0 enables all categories.
             let s = unsafe { f(inst.instance, true, 0, std::ptr::null()) };
-            inst.check("fmi3SetDebugLogging", s)?;
+            inst.guard.check("fmi3SetDebugLogging", s)?;
         }
         Ok(inst)
-    }
-
-    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmuError> {
-        match status {
-            OK | WARNING => Ok(()),
-            s => {
-                if s == FATAL {
-                    self.fatal = true;
-                }
-                Err(FmuError::Status {
-                    instance: self.name.clone(),
-                    function,
-                    status: logging::status_name("fmi3", s),
-                })
-            }
-        }
-    }
-
-    fn missing(&self, function: &'static str) -> FmuError {
-        FmuError::MissingFunction {
-            instance: self.name.clone(),
-            function,
-        }
-    }
-
-    fn other(&self, message: String) -> FmuError {
-        FmuError::Other {
-            instance: self.name.clone(),
-            message,
-        }
-    }
-
-    fn alive(&self, function: &'static str) -> Result<(), FmuError> {
-        if self.fatal {
-            Err(self.other(format!(
-                "{function}: not called, the FMU reported fmi3Fatal earlier"
-            )))
-        } else {
-            Ok(())
-        }
     }
 
     fn call_instance(
@@ -388,11 +314,9 @@ impl Fmi3Instance {
         f: Option<InstanceFn>,
         function: &'static str,
     ) -> Result<(), FmuError> {
-        self.alive(function)?;
-        let f = f.ok_or_else(|| self.missing(function))?;
+        let instance = self.instance;
         // SAFETY: FMI 3.0 signature, valid instance.
-        let s = unsafe { f(self.instance) };
-        self.check(function, s)
+        self.guard.call(function, f, |f| unsafe { f(instance) })
     }
 
     /// The declared type shared by all `vrs` (`Ok(None)` if they mix types), checking that
@@ -419,10 +343,10 @@ impl Fmi3Instance {
     fn type_of(&self, vr: u32, kind: ValueKind, op: &str) -> Result<DeclaredType, FmuError> {
         match self.types.get(&vr) {
             Some(t) if t.kind() == kind => Ok(*t),
-            Some(t) => Err(self.other(format!(
+            Some(t) => Err(self.guard.other(format!(
                 "{op}: value reference {vr} is a {t:?} variable, not {kind:?}"
             ))),
-            None => Err(self.other(format!(
+            None => Err(self.guard.other(format!(
                 "{op}: value reference {vr} is not a scalar variable of this FMU"
             ))),
         }
@@ -457,7 +381,7 @@ impl Fmi3Instance {
                 let f = self
                     .api
                     .get_float64
-                    .ok_or_else(|| self.missing("fmi3GetFloat64"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3GetFloat64"))?;
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
                     f(
@@ -468,7 +392,7 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3GetFloat64", s)
+                self.guard.check("fmi3GetFloat64", s)
             }
             _ => get_typed!(
                 self,
@@ -493,7 +417,7 @@ impl Fmi3Instance {
                 let f = self
                     .api
                     .set_float64
-                    .ok_or_else(|| self.missing("fmi3SetFloat64"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3SetFloat64"))?;
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
                     f(
@@ -504,13 +428,13 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3SetFloat64", s)
+                self.guard.check("fmi3SetFloat64", s)
             }
             _ => {
                 let f = self
                     .api
                     .set_float32
-                    .ok_or_else(|| self.missing("fmi3SetFloat32"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3SetFloat32"))?;
                 let buf: Vec<f32> = vals.iter().map(|v| *v as f32).collect();
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
@@ -522,7 +446,7 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3SetFloat32", s)
+                self.guard.check("fmi3SetFloat32", s)
             }
         }
     }
@@ -539,7 +463,7 @@ impl Fmi3Instance {
                 let f = self
                     .api
                     .get_int64
-                    .ok_or_else(|| self.missing("fmi3GetInt64"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3GetInt64"))?;
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
                     f(
@@ -550,7 +474,7 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3GetInt64", s)
+                self.guard.check("fmi3GetInt64", s)
             }
             T::Int8 => get_typed!(self, get_int8, "fmi3GetInt8", i8, vrs, out, i64::from),
             T::UInt8 => get_typed!(self, get_uint8, "fmi3GetUInt8", u8, vrs, out, i64::from),
@@ -583,7 +507,7 @@ impl Fmi3Instance {
                 let f = self
                     .api
                     .set_int64
-                    .ok_or_else(|| self.missing("fmi3SetInt64"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3SetInt64"))?;
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
                     f(
@@ -594,7 +518,7 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3SetInt64", s)
+                self.guard.check("fmi3SetInt64", s)
             }
             T::Int8 => set_typed!(self, set_int8, "fmi3SetInt8", i8, vrs, vals),
             T::UInt8 => set_typed!(self, set_uint8, "fmi3SetUInt8", u8, vrs, vals),
@@ -606,7 +530,7 @@ impl Fmi3Instance {
                 let f = self
                     .api
                     .set_uint64
-                    .ok_or_else(|| self.missing("fmi3SetUInt64"))?;
+                    .ok_or_else(|| self.guard.missing("fmi3SetUInt64"))?;
                 let buf: Vec<u64> = vals.iter().map(|v| *v as u64).collect();
                 // SAFETY: both buffers hold vrs.len() elements.
                 let s = unsafe {
@@ -618,7 +542,7 @@ impl Fmi3Instance {
                         vrs.len(),
                     )
                 };
-                self.check("fmi3SetUInt64", s)
+                self.guard.check("fmi3SetUInt64", s)
             }
         }
     }
@@ -633,8 +557,8 @@ impl Fmi3Instance {
         op: &'static str,
         call: GetTyped<T>,
     ) -> Result<(), FmuError> {
-        check_len(&self.name, op, vrs.len(), out.len())?;
-        self.alive(op)?;
+        check_len(&self.guard.name, op, vrs.len(), out.len())?;
+        self.guard.alive(op)?;
         if vrs.is_empty() {
             return Ok(());
         }
@@ -660,8 +584,8 @@ impl Fmi3Instance {
         op: &'static str,
         call: SetTyped<T>,
     ) -> Result<(), FmuError> {
-        check_len(&self.name, op, vrs.len(), vals.len())?;
-        self.alive(op)?;
+        check_len(&self.guard.name, op, vrs.len(), vals.len())?;
+        self.guard.alive(op)?;
         if vrs.is_empty() {
             return Ok(());
         }
@@ -681,12 +605,12 @@ impl Fmi3Instance {
             match self.types.get(vr) {
                 Some(t) if *t == ty => {}
                 Some(t) => {
-                    return Err(self.other(format!(
+                    return Err(self.guard.other(format!(
                         "{op}: value reference {vr} is a {t:?} variable, not {ty:?}"
                     )));
                 }
                 None => {
-                    return Err(self.other(format!(
+                    return Err(self.guard.other(format!(
                         "{op}: value reference {vr} is not a scalar variable of this FMU"
                     )));
                 }
@@ -695,39 +619,14 @@ impl Fmi3Instance {
         Ok(())
     }
 
-    fn require_state_support(&self, function: &'static str) -> Result<(), FmuError> {
+    /// Whether the model description's Co-Simulation element declares a capability.
+    fn declares(&self, flag: impl Fn(&CoSimulationCapabilities) -> bool) -> bool {
         let cs = self.fmu.model_description().co_simulation.as_ref();
-        if cs.is_some_and(|c| c.can_get_and_set_fmu_state) {
-            Ok(())
-        } else {
-            Err(self.other(format!(
-                "{function}: the FMU does not declare canGetAndSetFMUState"
-            )))
-        }
-    }
-
-    fn known_state(&self, state: SavedState) -> Result<usize, FmuError> {
-        self.states
-            .iter()
-            .position(|p| *p as usize == state.0)
-            .ok_or_else(|| self.other(format!("unknown saved state {:#x}", state.0)))
-    }
-
-    fn add_state(&mut self, p: FmuState) -> SavedState {
-        self.states.push(p);
-        SavedState(p as usize)
+        cs.is_some_and(flag)
     }
 }
 
 impl CoSimInstance for Fmi3Instance {
-    fn instance_name(&self) -> &str {
-        &self.name
-    }
-
-    fn model_description(&self) -> &ModelDescription {
-        self.fmu.model_description()
-    }
-
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
         self.set_grouped(
             vrs,
@@ -770,10 +669,10 @@ impl CoSimInstance for Fmi3Instance {
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         const F: &str = "fmi3SetBoolean";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_boolean, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::Boolean, F)?;
-        let f = self.api.set_boolean.ok_or_else(|| self.missing(F))?;
         // SAFETY: both buffers hold vrs.len() elements; Rust bool has C99 bool's ABI.
         let s = unsafe {
             f(
@@ -784,15 +683,15 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
         const F: &str = "fmi3GetBoolean";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_boolean, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::Boolean, F)?;
-        let f = self.api.get_boolean.ok_or_else(|| self.missing(F))?;
         // Read into bytes first: an FMU writing a value other than 0/1 must not produce an
         // invalid Rust bool.
         let mut buf = vec![0u8; vrs.len()];
@@ -806,7 +705,7 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         for (o, b) in values.iter_mut().zip(buf) {
             *o = b != 0;
         }
@@ -815,15 +714,18 @@ impl CoSimInstance for Fmi3Instance {
 
     fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), FmuError> {
         const F: &str = "fmi3SetString";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_string, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::String, F)?;
-        let f = self.api.set_string.ok_or_else(|| self.missing(F))?;
         let owned: Vec<CString> = values
             .iter()
             .map(|v| CString::new(v.as_str()))
             .collect::<Result<_, _>>()
-            .map_err(|_| self.other(format!("{F}: a value contains a NUL byte")))?;
+            .map_err(|_| {
+                self.guard
+                    .other(format!("{F}: a value contains a NUL byte"))
+            })?;
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
         let s = unsafe {
@@ -835,15 +737,15 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> Result<(), FmuError> {
         const F: &str = "fmi3GetString";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_string, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::String, F)?;
-        let f = self.api.get_string.ok_or_else(|| self.missing(F))?;
         let mut ptrs: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers hold vrs.len() elements.
         let s = unsafe {
@@ -855,7 +757,7 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         for (o, p) in values.iter_mut().zip(ptrs) {
             o.clear();
             if !p.is_null() {
@@ -868,10 +770,10 @@ impl CoSimInstance for Fmi3Instance {
 
     fn set_binary(&mut self, vrs: &[u32], values: &[Vec<u8>]) -> Result<(), FmuError> {
         const F: &str = "fmi3SetBinary";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.set_binary, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::Binary, F)?;
-        let f = self.api.set_binary.ok_or_else(|| self.missing(F))?;
         let sizes: Vec<usize> = values.iter().map(Vec::len).collect();
         let ptrs: Vec<*const u8> = values.iter().map(|v| v.as_ptr()).collect();
         // SAFETY: all three buffers hold vrs.len() elements; each value has its size.
@@ -885,15 +787,15 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)
+        self.guard.check(F, s)
     }
 
     fn get_binary(&mut self, vrs: &[u32], values: &mut [Vec<u8>]) -> Result<(), FmuError> {
         const F: &str = "fmi3GetBinary";
-        check_len(&self.name, F, vrs.len(), values.len())?;
-        self.alive(F)?;
+        let f = self
+            .guard
+            .prepare_values(F, self.api.get_binary, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::Binary, F)?;
-        let f = self.api.get_binary.ok_or_else(|| self.missing(F))?;
         let mut sizes = vec![0usize; vrs.len()];
         let mut ptrs: Vec<*const u8> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: all three buffers hold vrs.len() elements.
@@ -907,7 +809,7 @@ impl CoSimInstance for Fmi3Instance {
                 vrs.len(),
             )
         };
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         for ((o, p), n) in values.iter_mut().zip(ptrs).zip(sizes) {
             o.clear();
             if !p.is_null() && n > 0 {
@@ -925,11 +827,11 @@ impl CoSimInstance for Fmi3Instance {
         tolerance: Option<f64>,
     ) -> Result<(), FmuError> {
         const F: &str = "fmi3EnterInitializationMode";
-        self.alive(F)?;
+        self.guard.alive(F)?;
         let f = self
             .api
             .enter_initialization_mode
-            .ok_or_else(|| self.missing(F))?;
+            .ok_or_else(|| self.guard.missing(F))?;
         // SAFETY: FMI 3.0 signature, valid instance.
         let s = unsafe {
             f(
@@ -941,25 +843,15 @@ impl CoSimInstance for Fmi3Instance {
                 stop_time.unwrap_or(0.0),
             )
         };
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         self.phase = Phase::Initialization;
-        Ok(())
-    }
-
-    fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        // eventModeUsed = false: the FMU goes straight to Step Mode.
-        self.call_instance(
-            self.api.exit_initialization_mode,
-            "fmi3ExitInitializationMode",
-        )?;
-        self.phase = Phase::Stepping;
         Ok(())
     }
 
     fn do_step(&mut self, current_time: f64, step_size: f64) -> Result<StepOutcome, FmuError> {
         const F: &str = "fmi3DoStep";
-        self.alive(F)?;
-        let f = self.api.do_step.ok_or_else(|| self.missing(F))?;
+        self.guard.alive(F)?;
+        let f = self.api.do_step.ok_or_else(|| self.guard.missing(F))?;
         let mut event_handling_needed = false;
         let mut terminate_simulation = false;
         let mut early_return = false;
@@ -984,7 +876,7 @@ impl CoSimInstance for Fmi3Instance {
                 StepOutcome::Discarded
             });
         }
-        self.check(F, s)?;
+        self.guard.check(F, s)?;
         Ok(if terminate_simulation {
             StepOutcome::Terminate
         } else {
@@ -992,129 +884,27 @@ impl CoSimInstance for Fmi3Instance {
         })
     }
 
-    fn terminate(&mut self) -> Result<(), FmuError> {
-        self.call_instance(self.api.terminate, "fmi3Terminate")?;
-        self.phase = Phase::Terminated;
-        Ok(())
-    }
-
-    fn reset(&mut self) -> Result<(), FmuError> {
-        self.call_instance(self.api.reset, "fmi3Reset")?;
-        self.phase = Phase::Instantiated;
-        Ok(())
-    }
-
-    fn can_save_state(&self) -> bool {
-        self.fmu
-            .model_description()
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_get_and_set_fmu_state)
-            && self.api.get_fmu_state.is_some()
-            && self.api.set_fmu_state.is_some()
-            && self.api.free_fmu_state.is_some()
-    }
-
-    fn save_state(&mut self) -> Result<SavedState, FmuError> {
-        const F: &str = "fmi3GetFMUState";
-        self.alive(F)?;
-        let f = self.api.get_fmu_state.ok_or_else(|| self.missing(F))?;
-        self.require_state_support(F)?;
-        let mut state: FmuState = std::ptr::null_mut();
-        // SAFETY: FMI 3.0 signature; a null state asks the FMU for a new one.
-        let s = unsafe { f(self.instance, &mut state) };
-        self.check(F, s)?;
-        Ok(self.add_state(state))
-    }
-
-    fn restore_state(&mut self, state: SavedState) -> Result<(), FmuError> {
-        const F: &str = "fmi3SetFMUState";
-        self.alive(F)?;
-        let f = self.api.set_fmu_state.ok_or_else(|| self.missing(F))?;
-        let i = self.known_state(state)?;
-        // SAFETY: the state was made by this instance and not freed.
-        let s = unsafe { f(self.instance, self.states[i]) };
-        self.check(F, s)
-    }
-
-    fn free_state(&mut self, state: SavedState) -> Result<(), FmuError> {
-        const F: &str = "fmi3FreeFMUState";
-        self.alive(F)?;
-        let f = self.api.free_fmu_state.ok_or_else(|| self.missing(F))?;
-        let i = self.known_state(state)?;
-        let mut p = self.states.swap_remove(i);
-        // SAFETY: the state was made by this instance and not freed.
-        let s = unsafe { f(self.instance, &mut p) };
-        self.check(F, s)
-    }
-
-    fn serialize_state(&mut self, state: SavedState) -> Result<Vec<u8>, FmuError> {
-        const SIZE: &str = "fmi3SerializedFMUStateSize";
-        const F: &str = "fmi3SerializeFMUState";
-        self.alive(F)?;
-        let size_fn = self
-            .api
-            .serialized_fmu_state_size
-            .ok_or_else(|| self.missing(SIZE))?;
-        let f = self
-            .api
-            .serialize_fmu_state
-            .ok_or_else(|| self.missing(F))?;
-        if !self
-            .fmu
-            .model_description()
-            .co_simulation
-            .as_ref()
-            .is_some_and(|c| c.can_serialize_fmu_state)
-        {
-            return Err(self.other(format!(
-                "{F}: the FMU does not declare canSerializeFMUState"
-            )));
-        }
-        let p = self.states[self.known_state(state)?];
-        let mut size = 0usize;
-        // SAFETY: FMI 3.0 signature, valid state and out pointer.
-        let s = unsafe { size_fn(self.instance, p, &mut size) };
-        self.check(SIZE, s)?;
-        let mut bytes = vec![0u8; size];
-        // SAFETY: the buffer holds `size` bytes, as the FMU asked.
-        let s = unsafe { f(self.instance, p, bytes.as_mut_ptr(), size) };
-        self.check(F, s)?;
-        Ok(bytes)
-    }
-
-    fn deserialize_state(&mut self, bytes: &[u8]) -> Result<SavedState, FmuError> {
-        const F: &str = "fmi3DeserializeFMUState";
-        self.alive(F)?;
-        let f = self
-            .api
-            .deserialize_fmu_state
-            .ok_or_else(|| self.missing(F))?;
-        let mut state: FmuState = std::ptr::null_mut();
-        // SAFETY: the buffer holds bytes.len() bytes; null state → the FMU allocates.
-        let s = unsafe { f(self.instance, bytes.as_ptr(), bytes.len(), &mut state) };
-        self.check(F, s)?;
-        Ok(self.add_state(state))
-    }
+    shared_instance_methods!(
+        instance,
+        call_instance,
+        "fmi3ExitInitializationMode",
+        "fmi3Terminate",
+        "fmi3Reset"
+    );
 }
 
 impl Drop for Fmi3Instance {
     fn drop(&mut self) {
-        if self.fatal {
-            tracing::error!(instance = %self.name, "FMU reported fmi3Fatal: instance leaked");
+        if self.guard.fatal {
+            tracing::error!(instance = %self.guard.name, "FMU reported fmi3Fatal: instance leaked");
             return;
         }
         if matches!(self.phase, Phase::Initialization | Phase::Stepping)
             && let Err(e) = self.terminate()
         {
-            tracing::warn!(instance = %self.name, "while dropping the instance: {e}");
+            tracing::warn!(instance = %self.guard.name, "while dropping the instance: {e}");
         }
-        if let Some(free) = self.api.free_fmu_state {
-            for mut p in std::mem::take(&mut self.states) {
-                // SAFETY: states made by this instance, not yet freed.
-                unsafe { free(self.instance, &mut p) };
-            }
-        }
+        self.guard.free_all_states(&self.api.state, self.instance);
         // SAFETY: valid instance, freed exactly once.
         unsafe { (self.api.free_instance)(self.instance) };
         // SAFETY: allocated in `new`; the FMU instance that used it is gone.

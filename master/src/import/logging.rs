@@ -95,8 +95,10 @@ pub(crate) unsafe extern "C" fn fmi2_forward(
     message: *const c_char,
 ) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: see the function contract.
-        let (category, message) = unsafe { (text(category), text(message)) };
+        // SAFETY: see the function contract (category is null or NUL-terminated).
+        let category = unsafe { text(category) };
+        // SAFETY: see the function contract (message is null or NUL-terminated).
+        let message = unsafe { text(message) };
         let status = status_name("fmi2", status);
         if env.is_null() {
             // SAFETY: see the function contract.
@@ -126,8 +128,10 @@ pub(crate) unsafe extern "C" fn fmi3_log_message(
     message: *const c_char,
 ) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: see the function contract.
-        let (category, message) = unsafe { (text(category), text(message)) };
+        // SAFETY: see the function contract (category is null or NUL-terminated).
+        let category = unsafe { text(category) };
+        // SAFETY: see the function contract (message is null or NUL-terminated).
+        let message = unsafe { text(message) };
         let status = status_name("fmi3", status);
         if env.is_null() {
             let ctx = LogContext {

@@ -2,9 +2,13 @@
 //! [`CoSimInstance`].
 //!
 //! [`Fmu::load`] unpacks a `.fmu` (a deflate zip) into a private temporary directory
-//! (removed when the [`Fmu`] is dropped) or uses an already-unpacked directory, parses
-//! `modelDescription.xml` ([`parse_model_description`]), loads the platform binary with
-//! `libloading` and resolves the C functions. Optional functions are looked up one by one
+//! (removed when the [`Fmu`] is dropped) with the limits of [`archive`] (size, entry count,
+//! compression ratio, no links), or uses an already-unpacked directory, and parses
+//! `modelDescription.xml` ([`parse_model_description`]). The platform binary — only
+//! `binaries/<platform>/<modelIdentifier>` of the FMU itself, the identifier being a plain
+//! file name — is loaded with `libloading` and its C functions resolved on the first
+//! [`Fmu::instantiate`], so inspecting an untrusted FMU (`exocosim info`, `check`) never
+//! runs its code. Optional functions are looked up one by one
 //! and stored as `Option<fn>`; a missing optional function only fails the call that needs
 //! it ([`FmuError::MissingFunction`]).
 //!
@@ -20,6 +24,8 @@
 //! bit pattern in the `i64`. Integer values that do not fit the declared type are rejected
 //! with an error instead of being truncated.
 
+pub mod archive;
+mod common;
 mod fmi2;
 mod fmi3;
 mod logging;
@@ -125,18 +131,27 @@ pub mod platform {
 }
 
 /// The resolved C API of one FMU binary.
+#[derive(Clone, Copy)]
 enum Api {
     Fmi2(fmi2::Api),
     Fmi3(fmi3::Api),
 }
 
-/// A loaded FMU: unpacked archive, parsed model description, loaded library.
+/// The loaded platform binary and its resolved functions.
+struct Binary {
+    api: Api,
+    _library: libloading::Library,
+}
+
+/// An opened FMU: unpacked archive and parsed model description; the platform binary is
+/// loaded on the first [`Fmu::instantiate`] (or [`Fmu::load_binary`]), so reading an FMU
+/// for `exocosim info` or `check` never runs its code.
 ///
 /// Field order matters for drop: the library is unloaded before the temporary directory
 /// holding it is removed (Windows cannot delete a loaded DLL).
 pub struct Fmu {
-    api: Api,
-    _library: libloading::Library,
+    binary: std::sync::OnceLock<Result<Binary, String>>,
+    library_path: PathBuf,
     model_description: ModelDescription,
     root: PathBuf,
     source: PathBuf,
@@ -157,7 +172,9 @@ impl std::fmt::Debug for Fmu {
 }
 
 impl Fmu {
-    /// Load a `.fmu` archive or an already-unpacked FMU directory.
+    /// Open a `.fmu` archive or an already-unpacked FMU directory: unpack (with the limits
+    /// of [`archive`]), parse `modelDescription.xml`, and check that the platform binary is
+    /// where the model identifier says. No FMU code is loaded until the first instance.
     pub fn load(path: &Path) -> Result<Fmu, ImportError> {
         let meta = std::fs::metadata(path).map_err(|source| ImportError::Io {
             path: path.to_path_buf(),
@@ -166,6 +183,8 @@ impl Fmu {
         })?;
         let (unpacked, root) = if meta.is_dir() {
             (None, path.to_path_buf())
+        } else if !meta.is_file() {
+            return Err(not_regular(path, &meta));
         } else {
             let dir = unpack(path)?;
             let root = dir.path().to_path_buf();
@@ -173,13 +192,44 @@ impl Fmu {
         };
 
         let md_path = root.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path).map_err(|source| ImportError::Io {
-            path: path.join("modelDescription.xml"),
-            message: "cannot read modelDescription.xml",
-            source,
-        })?;
+        let xml =
+            crate::ssp::xml_text::read_regular_file(&md_path).map_err(|e| ImportError::Io {
+                path: path.join("modelDescription.xml"),
+                message: "cannot read modelDescription.xml",
+                source: match e {
+                    crate::ssp::xml_text::ReadError::Io(io) => io,
+                    other => {
+                        std::io::Error::new(std::io::ErrorKind::InvalidInput, other.to_string())
+                    }
+                },
+            })?;
         let md_name = format!("{}/modelDescription.xml", path.display());
         let model_description = xml::parse(&xml, &md_name)?;
+        Self::from_parts(path, root, unpacked, model_description)
+    }
+
+    /// Parse only the `modelDescription.xml` of an archive or directory, without unpacking
+    /// anything else and without loading code (the archive's limits are still checked).
+    pub fn read_model_description(path: &Path) -> Result<ModelDescription, ImportError> {
+        let (xml, name) = read_model_description_text(path)?;
+        xml::parse(&xml, &name)
+    }
+
+    /// The enumeration items (name, value) of every Enumeration variable, by variable name,
+    /// from the modelDescription alone (for SSP `ssv:Enumeration` bindings).
+    pub fn read_enumeration_items(
+        path: &Path,
+    ) -> Result<std::collections::HashMap<String, Vec<(String, i64)>>, ImportError> {
+        let (xml, name) = read_model_description_text(path)?;
+        xml::enumeration_items(&xml, &name)
+    }
+
+    fn from_parts(
+        path: &Path,
+        root: PathBuf,
+        unpacked: Option<tempfile::TempDir>,
+        model_description: ModelDescription,
+    ) -> Result<Fmu, ImportError> {
         let Some(cs) = &model_description.co_simulation else {
             return Err(ImportError::NotCoSimulation {
                 fmu: path.to_path_buf(),
@@ -200,21 +250,24 @@ impl Fmu {
                 expected: relative,
             });
         }
-        // SAFETY: loading a shared library runs its initialisers. An FMU binary is trusted
-        // code by the nature of FMI (the master calls into it anyway).
-        let library = unsafe { libloading::Library::new(&library_path) }.map_err(|e| {
-            ImportError::Library {
-                library: library_path.clone(),
-                message: e.to_string(),
-            }
-        })?;
-        let api = match model_description.fmi_version {
-            FmiVersion::Fmi2 => Api::Fmi2(fmi2::Api::load(&library, &library_path)?),
-            FmiVersion::Fmi3 => Api::Fmi3(fmi3::Api::load(&library, &library_path)?),
-        };
+        // The model identifier is a plain file name (checked by the parser); a link in an
+        // unpacked directory could still lead out of it, so the resolved file must lie in
+        // the FMU's own `binaries/<platform>/`.
+        let inside = std::fs::canonicalize(&library_path)
+            .ok()
+            .zip(std::fs::canonicalize(root.join("binaries").join(folder)).ok())
+            .is_some_and(|(lib, dir)| lib.parent() == Some(dir.as_path()));
+        if !inside {
+            return Err(ImportError::Library {
+                library: library_path,
+                message: format!(
+                    "the binary resolves to a file outside the FMU's binaries/{folder}/; refused"
+                ),
+            });
+        }
         Ok(Fmu {
-            api,
-            _library: library,
+            binary: std::sync::OnceLock::new(),
+            library_path,
             model_description,
             root,
             source: path.to_path_buf(),
@@ -262,10 +315,57 @@ impl Fmu {
                 ),
             });
         }
-        Ok(match &self.api {
-            Api::Fmi2(api) => Box::new(Fmi2Instance::new(claim, *api, instance_name, logging_on)?),
-            Api::Fmi3(api) => Box::new(Fmi3Instance::new(claim, *api, instance_name, logging_on)?),
+        let api = self.binary_api().map_err(|message| FmuError::Other {
+            instance: instance_name.to_string(),
+            message,
+        })?;
+        Ok(match api {
+            Api::Fmi2(api) => Box::new(Fmi2Instance::new(claim, api, instance_name, logging_on)?),
+            Api::Fmi3(api) => Box::new(Fmi3Instance::new(claim, api, instance_name, logging_on)?),
         })
+    }
+
+    /// Loads the platform binary and resolves its functions, once; later calls return the
+    /// first outcome. Runs the library's initialisers: only for FMUs the user runs.
+    pub fn load_binary(&self) -> Result<(), ImportError> {
+        self.binary_api()
+            .map(|_| ())
+            .map_err(|message| ImportError::Library {
+                library: self.library_path.clone(),
+                message,
+            })
+    }
+
+    fn binary_api(&self) -> Result<Api, String> {
+        let loaded = self.binary.get_or_init(|| {
+            // SAFETY: loading a shared library runs its initialisers. The user asked to run
+            // this FMU; `info` and `check` never get here.
+            let library = unsafe { libloading::Library::new(&self.library_path) }.map_err(|e| {
+                ImportError::Library {
+                    library: self.library_path.clone(),
+                    message: e.to_string(),
+                }
+                .to_string()
+            })?;
+            let api = match self.model_description.fmi_version {
+                FmiVersion::Fmi2 => fmi2::Api::load(&library, &self.library_path).map(Api::Fmi2),
+                FmiVersion::Fmi3 => fmi3::Api::load(&library, &self.library_path).map(Api::Fmi3),
+            }
+            .map_err(|e| e.to_string())?;
+            Ok(Binary {
+                api,
+                _library: library,
+            })
+        });
+        match loaded {
+            Ok(b) => Ok(b.api),
+            Err(e) => Err(e.clone()),
+        }
+    }
+
+    /// Whether the platform binary has been loaded into this process.
+    pub fn binary_loaded(&self) -> bool {
+        self.binary.get().is_some_and(Result::is_ok)
     }
 
     /// Number of live instances of this FMU.
@@ -302,32 +402,73 @@ pub fn parse_model_description(xml: &str) -> Result<ModelDescription, ImportErro
     xml::parse(xml, "modelDescription.xml")
 }
 
-fn unpack(path: &Path) -> Result<tempfile::TempDir, ImportError> {
-    let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
+fn not_regular(path: &Path, meta: &std::fs::Metadata) -> ImportError {
+    ImportError::Io {
+        path: path.to_path_buf(),
+        message: "cannot open the FMU",
+        source: std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "not a regular file ({})",
+                crate::ssp::xml_text::file_kind(meta)
+            ),
+        ),
+    }
+}
+
+/// The text of an FMU's `modelDescription.xml` (from the archive without unpacking it, or
+/// from an unpacked directory) and the name errors use for it.
+fn read_model_description_text(path: &Path) -> Result<(String, String), ImportError> {
+    use crate::ssp::xml_text;
+    let meta = std::fs::metadata(path).map_err(|source| ImportError::Io {
         path: path.to_path_buf(),
         message: "cannot open the FMU",
         source,
     })?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|e| ImportError::Archive {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let dir = tempfile::Builder::new()
-        .prefix("exocosim-fmu-")
-        .tempdir()
-        .map_err(|source| ImportError::Io {
-            path: path.to_path_buf(),
-            message: "cannot create a temporary directory to unpack into",
-            source,
-        })?;
-    // `extract` rejects entries whose names escape the target directory.
-    archive
-        .extract(dir.path())
+    let name = format!("{}/modelDescription.xml", path.display());
+    let md_err = |e: xml_text::ReadError| ImportError::Io {
+        path: path.join("modelDescription.xml"),
+        message: "cannot read modelDescription.xml",
+        source: match e {
+            xml_text::ReadError::Io(io) => io,
+            other => std::io::Error::new(std::io::ErrorKind::InvalidInput, other.to_string()),
+        },
+    };
+    if meta.is_dir() {
+        let text =
+            xml_text::read_regular_file(&path.join("modelDescription.xml")).map_err(md_err)?;
+        return Ok((text, name));
+    }
+    if !meta.is_file() {
+        return Err(not_regular(path, &meta));
+    }
+    let bytes = archive::read_entry(path, "modelDescription.xml", xml_text::MAX_XML_BYTES)
         .map_err(|e| ImportError::Archive {
             path: path.to_path_buf(),
-            message: format!("cannot unpack: {e}"),
+            message: e.to_string(),
+        })?
+        .ok_or_else(|| ImportError::Archive {
+            path: path.to_path_buf(),
+            message: "no modelDescription.xml at the archive root".into(),
         })?;
-    Ok(dir)
+    let text = String::from_utf8(bytes).map_err(|e| ImportError::Xml {
+        file: name.clone(),
+        line: 1,
+        message: format!("not UTF-8: {e}"),
+    })?;
+    Ok((text, name))
+}
+
+fn unpack(path: &Path) -> Result<tempfile::TempDir, ImportError> {
+    archive::unpack(path, "exocosim-fmu-").map_err(|e| ImportError::Archive {
+        path: path.to_path_buf(),
+        message: match e {
+            archive::ArchiveError::Archive { message, .. } => message,
+            archive::ArchiveError::Entry { entry, message, .. } => {
+                format!("entry '{entry}': {message}")
+            }
+        },
+    })
 }
 
 /// Check a value buffer against its value-reference list (release builds too).

@@ -22,21 +22,97 @@ use crate::model_description::{
     Causality, CoSimulationCapabilities, DeclaredType, DefaultExperiment, DisplayUnit, FmiVersion,
     Initial, ModelDescription, ScalarVariable, StartValue, UnitDefinition, Unknown, Variability,
 };
+use crate::ssp::xml_text::{LineIndex, check_depth};
 
 /// Parse a model description from its XML text. `file` names the source in errors.
 pub(crate) fn parse(xml: &str, file: &str) -> Result<ModelDescription, ImportError> {
+    // Deep nesting would overflow the stack inside roxmltree (see `ssp::xml_text`).
+    check_depth(xml).map_err(|e| ImportError::Xml {
+        file: file.to_string(),
+        line: e.line,
+        message: e.to_string(),
+    })?;
     let doc = Document::parse(xml).map_err(|e| ImportError::Xml {
         file: file.to_string(),
         line: e.pos().row,
         message: e.to_string(),
     })?;
-    let p = Parser { doc: &doc, file };
+    let lines = LineIndex::new(xml);
+    let p = Parser {
+        doc: &doc,
+        file,
+        lines,
+    };
     p.model_description()
 }
 
+/// The items (name, value) of every Enumeration variable's type, by variable name. FMI 2.0:
+/// `<ScalarVariable name><Enumeration declaredType/>` with `<SimpleType name><Enumeration>
+/// <Item/>`; FMI 3.0: `<Enumeration name declaredType/>` with `<EnumerationType name><Item/>`.
+pub(crate) fn enumeration_items(
+    xml: &str,
+    file: &str,
+) -> Result<HashMap<String, Vec<(String, i64)>>, ImportError> {
+    check_depth(xml).map_err(|e| ImportError::Xml {
+        file: file.to_string(),
+        line: e.line,
+        message: e.to_string(),
+    })?;
+    let doc = Document::parse(xml).map_err(|e| ImportError::Xml {
+        file: file.to_string(),
+        line: e.pos().row,
+        message: e.to_string(),
+    })?;
+    let root = doc.root_element();
+    let mut types: HashMap<&str, Vec<(String, i64)>> = HashMap::new();
+    for defs in children_named(root, "TypeDefinitions") {
+        for t in defs.children().filter(Node::is_element) {
+            let Some(name) = t.attribute("name") else {
+                continue;
+            };
+            let body = if t.tag_name().name() == "SimpleType" {
+                match children_named(t, "Enumeration").next() {
+                    Some(b) => b,
+                    None => continue,
+                }
+            } else if t.tag_name().name() == "EnumerationType" {
+                t
+            } else {
+                continue;
+            };
+            let items = children_named(body, "Item")
+                .filter_map(|i| {
+                    let v = i.attribute("value")?.trim().parse().ok()?;
+                    Some((i.attribute("name")?.to_string(), v))
+                })
+                .collect();
+            types.insert(name, items);
+        }
+    }
+    let mut out = HashMap::new();
+    for vars in children_named(root, "ModelVariables") {
+        for v in vars.children().filter(Node::is_element) {
+            let (name, decl) = match v.tag_name().name() {
+                "ScalarVariable" => match children_named(v, "Enumeration").next() {
+                    Some(e) => (v.attribute("name"), e.attribute("declaredType")),
+                    None => continue,
+                },
+                "Enumeration" => (v.attribute("name"), v.attribute("declaredType")),
+                _ => continue,
+            };
+            if let (Some(name), Some(items)) = (name, decl.and_then(|d| types.get(d))) {
+                out.insert(name.to_string(), items.clone());
+            }
+        }
+    }
+    Ok(out)
+}
+
 struct Parser<'a, 'input> {
+    #[allow(dead_code)] // kept for lookups beyond line numbers
     doc: &'a Document<'input>,
     file: &'a str,
+    lines: LineIndex,
 }
 
 /// Attributes a `<SimpleType>` / `<Float64Type>` etc. can pass on to variables.
@@ -51,7 +127,7 @@ struct TypeDef {
 
 impl<'a, 'input> Parser<'a, 'input> {
     fn line(&self, node: Node) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        self.lines.line(node.range().start)
     }
 
     fn err(&self, node: Node, message: impl Into<String>) -> ImportError {
@@ -77,11 +153,10 @@ impl<'a, 'input> Parser<'a, 'input> {
     fn f64_attr(&self, node: Node, name: &str) -> Result<Option<f64>, ImportError> {
         match node.attribute(name) {
             None => Ok(None),
-            Some(v) => {
-                v.trim().parse::<f64>().map(Some).map_err(|_| {
-                    self.err(node, format!("attribute {name}=\"{v}\" is not a number"))
-                })
-            }
+            Some(v) => match v.trim().parse::<f64>() {
+                Ok(x) if !x.is_nan() => Ok(Some(x)),
+                _ => Err(self.err(node, format!("attribute {name}=\"{v}\" is not a number"))),
+            },
         }
     }
 
@@ -149,11 +224,20 @@ impl<'a, 'input> Parser<'a, 'input> {
             match child.tag_name().name() {
                 "CoSimulation" => md.co_simulation = Some(self.co_simulation(child)?),
                 "DefaultExperiment" => {
+                    let finite = |attr: &str| -> Result<Option<f64>, ImportError> {
+                        match self.f64_attr(child, attr)? {
+                            Some(x) if !x.is_finite() => Err(self.err(
+                                child,
+                                format!("<DefaultExperiment {attr}=\"{x}\">: times must be finite"),
+                            )),
+                            x => Ok(x),
+                        }
+                    };
                     md.default_experiment = Some(DefaultExperiment {
-                        start_time: self.f64_attr(child, "startTime")?,
-                        stop_time: self.f64_attr(child, "stopTime")?,
-                        tolerance: self.f64_attr(child, "tolerance")?,
-                        step_size: self.f64_attr(child, "stepSize")?,
+                        start_time: finite("startTime")?,
+                        stop_time: finite("stopTime")?,
+                        tolerance: finite("tolerance")?,
+                        step_size: finite("stepSize")?,
                     })
                 }
                 "UnitDefinitions" => {
@@ -177,6 +261,7 @@ impl<'a, 'input> Parser<'a, 'input> {
 
         // FMI 2.0 <ModelStructure> refers to variables by 1-based index in <ModelVariables>.
         let mut index_to_vr: Vec<Option<u32>> = Vec::new();
+        let mut skipped_vrs: std::collections::HashSet<u32> = std::collections::HashSet::new();
         if let Some(mv) = model_variables {
             for node in mv.children().filter(Node::is_element) {
                 let parsed = match fmi_version {
@@ -189,15 +274,22 @@ impl<'a, 'input> Parser<'a, 'input> {
                     FmiVersion::Fmi3 => self.fmi3_variable(node, &type_defs)?,
                 };
                 index_to_vr.push(parsed.as_ref().map(|v| v.value_reference));
-                if let Some(v) = parsed {
-                    md.variables.push(v);
+                match parsed {
+                    Some(v) => md.variables.push(v),
+                    // Arrays and unknown variable kinds are skipped; ModelStructure entries
+                    // that name them are dropped rather than refused.
+                    None => skipped_vrs.extend(
+                        node.attribute("valueReference")
+                            .and_then(|t| t.trim().parse::<u32>().ok()),
+                    ),
                 }
             }
         }
         self.check_value_references(&md)?;
+        self.check_names_and_units(&md)?;
 
         if let Some(ms) = model_structure {
-            self.model_structure(ms, &mut md, &index_to_vr)?;
+            self.model_structure(ms, &mut md, &index_to_vr, &skipped_vrs)?;
         }
         Ok(md)
     }
@@ -207,6 +299,12 @@ impl<'a, 'input> Parser<'a, 'input> {
             .attribute("modelIdentifier")
             .ok_or_else(|| self.err(node, "<CoSimulation> has no modelIdentifier attribute"))?
             .to_string();
+        if let Err(why) = check_model_identifier(&model_identifier) {
+            return Err(self.err(
+                node,
+                format!("modelIdentifier=\"{model_identifier}\" is not allowed: {why}"),
+            ));
+        }
         // FMI 2.0 spells it "FMUstate", FMI 3.0 "FMUState".
         let either = |a: &str, b: &str| -> Result<bool, ImportError> {
             Ok(self.bool_attr(node, a)? || self.bool_attr(node, b)?)
@@ -251,16 +349,37 @@ impl<'a, 'input> Parser<'a, 'input> {
                     }
                     unit.factor = self.f64_attr(child, "factor")?.unwrap_or(1.0);
                     unit.offset = self.f64_attr(child, "offset")?.unwrap_or(0.0);
+                    if !(unit.factor.is_finite() && unit.factor != 0.0 && unit.offset.is_finite()) {
+                        return Err(self.err(
+                            child,
+                            format!(
+                                "unit \"{}\": <BaseUnit factor=\"{}\" offset=\"{}\">: the factor must be finite and non-zero, the offset finite",
+                                unit.name, unit.factor, unit.offset
+                            ),
+                        ));
+                    }
                 }
                 "DisplayUnit" => {
                     let Some(name) = child.attribute("name") else {
                         return Err(self.err(child, "<DisplayUnit> has no name attribute"));
                     };
-                    unit.display_units.push(DisplayUnit {
+                    let display = DisplayUnit {
                         name: name.to_string(),
                         factor: self.f64_attr(child, "factor")?.unwrap_or(1.0),
                         offset: self.f64_attr(child, "offset")?.unwrap_or(0.0),
-                    });
+                    };
+                    if !(display.factor.is_finite()
+                        && display.factor != 0.0
+                        && display.offset.is_finite())
+                    {
+                        return Err(self.err(
+                            child,
+                            format!(
+                                "display unit \"{name}\": the factor must be finite and non-zero, the offset finite"
+                            ),
+                        ));
+                    }
+                    unit.display_units.push(display);
                 }
                 _ => {}
             }
@@ -313,6 +432,9 @@ impl<'a, 'input> Parser<'a, 'input> {
             .attribute("name")
             .ok_or_else(|| self.err(node, "variable has no name attribute"))?
             .to_string();
+        if name.trim().is_empty() {
+            return Err(self.err(node, "variable has an empty name"));
+        }
         let vr_text = node.attribute("valueReference").ok_or_else(|| {
             self.err(
                 node,
@@ -534,7 +656,10 @@ impl<'a, 'input> Parser<'a, 'input> {
         };
         let t = text.trim();
         Ok(match ty.kind() {
-            ValueKind::Real => StartValue::Real(t.parse().map_err(|_| bad())?),
+            ValueKind::Real => match t.parse::<f64>() {
+                Ok(x) if !x.is_nan() => StartValue::Real(x),
+                _ => return Err(bad()),
+            },
             ValueKind::Integer => match t.parse::<i64>() {
                 Ok(v) => StartValue::Integer(v),
                 // UInt64 above i64::MAX: carried as its two's-complement bit pattern.
@@ -707,11 +832,52 @@ impl<'a, 'input> Parser<'a, 'input> {
         Ok(())
     }
 
+    /// Variable names are unique and non-empty (the master addresses variables by name), and
+    /// every unit a variable names is defined in `<UnitDefinitions>` (FMI 2.0 section 2.2.2,
+    /// FMI 3.0 section 2.4.3): an undefined unit cannot be converted and would be passed on
+    /// unconverted.
+    fn check_names_and_units(&self, md: &ModelDescription) -> Result<(), ImportError> {
+        let mut seen: HashMap<&str, u32> = HashMap::with_capacity(md.variables.len());
+        for v in &md.variables {
+            if let Some(first) = seen.insert(v.name.as_str(), v.line) {
+                return Err(ImportError::Invalid {
+                    file: self.file.to_string(),
+                    line: v.line,
+                    message: format!(
+                        "variable \"{}\" (line {}): the name is already used by the variable on line {first}",
+                        v.name, v.line
+                    ),
+                });
+            }
+        }
+        let units: std::collections::HashSet<&str> = md
+            .unit_definitions
+            .iter()
+            .map(|u| u.name.as_str())
+            .collect();
+        for v in &md.variables {
+            if let Some(u) = &v.unit
+                && !units.contains(u.as_str())
+            {
+                return Err(ImportError::Invalid {
+                    file: self.file.to_string(),
+                    line: v.line,
+                    message: format!(
+                        "variable \"{}\" (line {}): unit \"{u}\" is not defined in <UnitDefinitions>",
+                        v.name, v.line
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
     fn model_structure(
         &self,
         node: Node,
         md: &mut ModelDescription,
         index_to_vr: &[Option<u32>],
+        skipped_vrs: &std::collections::HashSet<u32>,
     ) -> Result<(), ImportError> {
         let version = md.fmi_version;
         let known: std::collections::HashSet<u32> =
@@ -741,11 +907,18 @@ impl<'a, 'input> Parser<'a, 'input> {
                         )),
                     }
                 }
-                FmiVersion::Fmi3 => {
-                    let vr = u32::try_from(num).ok().filter(|vr| known.contains(vr));
-                    // References to skipped array variables are dropped silently.
-                    Ok(vr)
-                }
+                FmiVersion::Fmi3 => match u32::try_from(num) {
+                    Ok(vr) if known.contains(&vr) => Ok(Some(vr)),
+                    // References to skipped array variables are dropped.
+                    Ok(vr) if skipped_vrs.contains(&vr) => Ok(None),
+                    _ => Err(self.err(
+                        n,
+                        format!(
+                            "<{}>: {what} {num} is not the value reference of any variable",
+                            n.tag_name().name()
+                        ),
+                    )),
+                },
             }
         };
         let unknown = |n: Node| -> Result<Option<Unknown>, ImportError> {
@@ -814,4 +987,23 @@ fn parse_bool(s: &str) -> Option<bool> {
         "false" | "0" => Some(false),
         _ => None,
     }
+}
+
+/// A model identifier names the binary `binaries/<platform>/<modelIdentifier>.<ext>`
+/// inside the FMU, so it must be a plain file name: a path (`/abs/evil`, `../../x`) would
+/// make the master load a library outside the archive.
+pub(crate) fn check_model_identifier(id: &str) -> Result<(), &'static str> {
+    if id.is_empty() {
+        return Err("it is empty");
+    }
+    if id == "." || id == ".." {
+        return Err("it must be a plain file name");
+    }
+    if id.contains(['/', '\\', ':', '\0']) {
+        return Err("it must be a plain file name, without path separators");
+    }
+    if id.chars().any(char::is_control) {
+        return Err("it contains control characters");
+    }
+    Ok(())
 }

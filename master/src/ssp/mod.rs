@@ -20,6 +20,11 @@ use roxmltree::{Document, Node};
 
 use crate::model_description::{StartValue, UnitDefinition, ValueKind};
 
+pub mod pack;
+pub mod xml_text;
+
+use xml_text::{LineIndex, check_depth};
+
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
@@ -58,6 +63,10 @@ pub enum SspError {
     #[error("{origin}: {message}")]
     Invalid { origin: Origin, message: String },
 }
+
+/// A bound value, where it was written, and whether it is an `ssv:Enumeration` item name
+/// still to be resolved against the FMU's enumeration type.
+type Bound = (StartValue, Origin, bool);
 
 fn invalid(origin: Origin, message: impl Into<String>) -> SspError {
     SspError::Invalid {
@@ -125,6 +134,9 @@ pub struct ComponentSpec {
     pub parameters: Vec<ParameterValue>,
     /// The component steps every `step_multiple`-th macro step with `step_multiple · h`.
     pub step_multiple: u32,
+    /// Run this component's FMU in a child process (`isolate="true"` in the component's
+    /// `org.exocosim` annotation; see [`crate::proxy`]).
+    pub isolate: bool,
     pub origin: Origin,
 }
 
@@ -196,6 +208,7 @@ impl SystemSpec {
                 connectors: Vec::new(),
                 parameters: Vec::new(),
                 step_multiple: 1,
+                isolate: false,
                 origin: Origin {
                     file: path.to_owned(),
                     line: 0,
@@ -233,6 +246,7 @@ pub fn load(path: &Path) -> Result<SystemSpec, SspError> {
                     source: std::io::Error::new(std::io::ErrorKind::NotFound, "FMU file not found"),
                 });
             }
+            require_regular(path)?;
             Ok(SystemSpec::single_fmu(path))
         }
         "ssp" => load_ssp(path),
@@ -247,19 +261,8 @@ pub fn load_ssp(path: &Path) -> Result<SystemSpec, SspError> {
         path: path.to_owned(),
         message,
     };
-    let file = std::fs::File::open(path).map_err(|source| SspError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| archive_err(e.to_string()))?;
-    let dir = tempfile::Builder::new()
-        .prefix("exocosim-ssp-")
-        .tempdir()
-        .map_err(|source| SspError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-    zip.extract(dir.path())
+    require_regular(path)?;
+    let dir = crate::import::archive::unpack(path, "exocosim-ssp-")
         .map_err(|e| archive_err(e.to_string()))?;
     let ssd = dir.path().join("SystemStructure.ssd");
     if !ssd.exists() {
@@ -274,6 +277,21 @@ pub fn load_ssp(path: &Path) -> Result<SystemSpec, SspError> {
     spec.file = path.to_owned();
     spec.archive_dir = Some(std::sync::Arc::new(dir));
     Ok(spec)
+}
+
+fn require_regular(path: &Path) -> Result<(), SspError> {
+    xml_text::require_regular_file(path)
+        .map(|_| ())
+        .map_err(|e| match e {
+            xml_text::ReadError::Io(source) => SspError::Io {
+                path: path.to_owned(),
+                source,
+            },
+            other => SspError::Io {
+                path: path.to_owned(),
+                source: std::io::Error::new(std::io::ErrorKind::InvalidInput, other.to_string()),
+            },
+        })
 }
 
 pub fn load_ssd(path: &Path) -> Result<SystemSpec, SspError> {
@@ -293,22 +311,41 @@ pub fn load_ssd(path: &Path) -> Result<SystemSpec, SspError> {
 }
 
 fn read_text(path: &Path) -> Result<String, SspError> {
-    std::fs::read_to_string(path).map_err(|source| SspError::Io {
+    xml_text::read_regular_file(path).map_err(|e| match e {
+        xml_text::ReadError::Io(source) => SspError::Io {
+            path: path.to_owned(),
+            source,
+        },
+        other => SspError::Io {
+            path: path.to_owned(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, other.to_string()),
+        },
+    })
+}
+
+/// Parses XML text after the depth pre-scan of [`xml_text::check_depth`]; errors name the
+/// file and line.
+fn parse_xml<'t>(text: &'t str, path: &Path) -> Result<Document<'t>, SspError> {
+    if let Err(e) = check_depth(text) {
+        return Err(SspError::Xml {
+            path: path.to_owned(),
+            message: format!("line {}: {e}", e.line),
+        });
+    }
+    Document::parse(text).map_err(|e| SspError::Xml {
         path: path.to_owned(),
-        source,
+        message: e.to_string(),
     })
 }
 
 /// Parses SSD text. `display` names the file in errors; `base` resolves relative sources.
 pub fn parse_ssd(text: &str, display: &Path, base: &Path) -> Result<SystemSpec, SspError> {
-    let doc = Document::parse(text).map_err(|e| SspError::Xml {
-        path: display.to_owned(),
-        message: e.to_string(),
-    })?;
+    let doc = parse_xml(text, display)?;
     let mut reader = Reader {
         file: display.to_owned(),
         base: base.to_owned(),
         doc: &doc,
+        lines: LineIndex::new(text),
         components: Vec::new(),
         element_map: HashMap::new(),
         system_connectors: HashMap::new(),
@@ -316,6 +353,9 @@ pub fn parse_ssd(text: &str, display: &Path, base: &Path) -> Result<SystemSpec, 
         units: Vec::new(),
         warnings: Vec::new(),
         next_system: 0,
+        undeclared: Default::default(),
+        pending_enums: Vec::new(),
+        system_units: Vec::new(),
     };
     let root = doc.root_element();
     if !is(root, NS_SSD, "SystemStructureDescription") {
@@ -344,6 +384,19 @@ pub fn parse_ssd(text: &str, display: &Path, base: &Path) -> Result<SystemSpec, 
     let system = system.ok_or_else(|| invalid(reader.origin(root), "no ssd:System element"))?;
     reader.read_system(system, "")?;
     let connections = reader.flatten()?;
+    reader.resolve_enumerations()?;
+    reader.check_connector_units()?;
+    for (c, (origin, connectors)) in reader.undeclared.take() {
+        reader.warnings.push(format!(
+            "{origin}: component '{}' declares no ssd:Connectors, but connections refer to its connectors {}; SSP 1.0 requires them to be declared (ecos and libcosim reject this system)",
+            reader.components[c].name,
+            connectors
+                .iter()
+                .map(|k| format!("'{k}'"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     Ok(SystemSpec {
         name,
         file: display.to_owned(),
@@ -395,7 +448,9 @@ struct Edge {
 struct Reader<'a, 'i> {
     file: PathBuf,
     base: PathBuf,
+    #[allow(dead_code)] // the tree the nodes belong to; lines come from `lines`
     doc: &'a Document<'i>,
+    lines: LineIndex,
     components: Vec<ComponentSpec>,
     /// (system id, element name) → element.
     element_map: HashMap<(usize, String), ElementRef>,
@@ -405,25 +460,33 @@ struct Reader<'a, 'i> {
     units: Vec<UnitDefinition>,
     warnings: Vec<String>,
     next_system: usize,
+    /// Units named by system connectors: (unit, connector, where).
+    system_units: Vec<(String, String, Origin)>,
+    /// `ssv:Enumeration` bindings still holding an item name: (component, parameter index).
+    pending_enums: Vec<(usize, usize)>,
+    /// Components without `ssd:Connectors` that connections refer to: the first such
+    /// connection and the connector names, for one warning per component.
+    undeclared: std::cell::RefCell<std::collections::BTreeMap<usize, (Origin, Vec<String>)>>,
 }
 
 impl<'a, 'i> Reader<'a, 'i> {
     fn origin(&self, node: Node) -> Origin {
         Origin {
             file: self.file.clone(),
-            line: self.doc.text_pos_at(node.range().start).row,
+            line: self.lines.line(node.range().start),
         }
     }
 
     fn opt_f64(&self, node: Node, attr: &str) -> Result<Option<f64>, SspError> {
         match node.attribute(attr) {
             None => Ok(None),
-            Some(v) => v.trim().parse::<f64>().map(Some).map_err(|_| {
-                invalid(
+            Some(v) => match v.trim().parse::<f64>() {
+                Ok(x) if !x.is_nan() => Ok(Some(x)),
+                _ => Err(invalid(
                     self.origin(node),
                     format!("attribute {attr}=\"{v}\" is not a number"),
-                )
-            }),
+                )),
+            },
         }
     }
 
@@ -457,6 +520,15 @@ impl<'a, 'i> Reader<'a, 'i> {
                 }
                 def.factor = self.opt_f64(b, "factor")?.unwrap_or(1.0);
                 def.offset = self.opt_f64(b, "offset")?.unwrap_or(0.0);
+                if !(def.factor.is_finite() && def.factor != 0.0 && def.offset.is_finite()) {
+                    return Err(invalid(
+                        self.origin(b),
+                        format!(
+                            "unit '{}': factor=\"{}\" offset=\"{}\": the factor must be finite and non-zero, the offset finite",
+                            def.name, def.factor, def.offset
+                        ),
+                    ));
+                }
             }
             self.units.retain(|u| u.name != def.name);
             self.units.push(def);
@@ -475,6 +547,10 @@ impl<'a, 'i> Reader<'a, 'i> {
                 let name = self.required(c, "name")?.to_owned();
                 let (_, unit) = connector_type(c);
                 let kind = c.attribute("kind").unwrap_or("").to_owned();
+                if let Some(u) = &unit {
+                    self.system_units
+                        .push((u.clone(), name.clone(), self.origin(c)));
+                }
                 self.system_connectors.insert((id, name), (kind, unit));
             }
         }
@@ -563,9 +639,14 @@ impl<'a, 'i> Reader<'a, 'i> {
             }
         }
         let step_multiple = self.step_multiple(node, name)?;
+        let isolate = self.isolate_flag(node, name)?;
         let mut parameters = Vec::new();
+        let mut enums = Vec::new();
         if let Some(bindings) = child(node, NS_SSD, "ParameterBindings") {
-            for (variable, (value, origin)) in self.read_bindings(bindings)? {
+            for (variable, (value, origin, enumeration)) in self.read_bindings(bindings)? {
+                if enumeration {
+                    enums.push(parameters.len());
+                }
                 parameters.push(ParameterValue {
                     variable,
                     value,
@@ -573,12 +654,16 @@ impl<'a, 'i> Reader<'a, 'i> {
                 });
             }
         }
+        let index = self.components.len();
+        self.pending_enums
+            .extend(enums.into_iter().map(|p| (index, p)));
         self.components.push(ComponentSpec {
             name: name.to_owned(),
             source,
             connectors,
             parameters,
             step_multiple,
+            isolate,
             origin,
         });
         Ok(self.components.len() - 1)
@@ -616,6 +701,138 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
     }
 
+    /// Turns `ssv:Enumeration` item names into the integer values of the bound variable's
+    /// enumeration type, read from the component FMU's modelDescription (XML only, no code
+    /// and no unpacking). An FMU that cannot be read is left to the system layer, which
+    /// reports it; an item the type does not have is an error listing the ones it has.
+    fn resolve_enumerations(&mut self) -> Result<(), SspError> {
+        let mut cache: HashMap<PathBuf, HashMap<String, Vec<(String, i64)>>> = HashMap::new();
+        for (c, p) in std::mem::take(&mut self.pending_enums) {
+            let source = self.components[c].source.clone();
+            if !cache.contains_key(&source) {
+                match crate::import::Fmu::read_enumeration_items(&source) {
+                    Ok(items) => {
+                        cache.insert(source.clone(), items);
+                    }
+                    Err(_) => continue,
+                }
+            }
+            let comp = &self.components[c];
+            let param = &comp.parameters[p];
+            let StartValue::String(item) = &param.value else {
+                continue;
+            };
+            let Some(items) = cache[&source].get(&param.variable) else {
+                // Not an enumeration variable (or none at all): the system layer says so.
+                continue;
+            };
+            match items.iter().find(|(n, _)| n == item) {
+                Some((_, v)) => {
+                    let v = *v;
+                    self.components[c].parameters[p].value = StartValue::Integer(v);
+                }
+                None => {
+                    return Err(invalid(
+                        param.origin.clone(),
+                        format!(
+                            "parameter '{}.{}': ssv:Enumeration value \"{item}\" is not an item of the variable's enumeration type (items: {})",
+                            comp.name,
+                            param.variable,
+                            items
+                                .iter()
+                                .map(|(n, v)| format!("{n} = {v}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every unit a connector names must be defined: in the SSD's `ssd:Units` or, for a
+    /// component connector, in its FMU's `UnitDefinitions` (for a system connector, in any
+    /// FMU's). An undefined unit (`unit="furlong"`) cannot be converted, so a value would
+    /// pass unconverted. FMUs that cannot be read are skipped here; the system layer
+    /// reports them.
+    fn check_connector_units(&self) -> Result<(), SspError> {
+        let ssd_units: std::collections::HashSet<&str> =
+            self.units.iter().map(|u| u.name.as_str()).collect();
+        let mut fmu_units: HashMap<&Path, Option<std::collections::HashSet<String>>> =
+            HashMap::new();
+        for c in &self.components {
+            fmu_units.entry(c.source.as_path()).or_insert_with(|| {
+                crate::import::Fmu::read_model_description(&c.source)
+                    .ok()
+                    .map(|md| md.unit_definitions.into_iter().map(|u| u.name).collect())
+            });
+        }
+        for c in &self.components {
+            let Some(Some(defined)) = fmu_units.get(c.source.as_path()) else {
+                continue;
+            };
+            for k in &c.connectors {
+                if let Some(u) = &k.unit
+                    && !ssd_units.contains(u.as_str())
+                    && !defined.contains(u)
+                {
+                    return Err(invalid(
+                        k.origin.clone(),
+                        format!(
+                            "connector '{}' of component '{}': unit '{u}' is defined neither in ssd:Units nor in the FMU's UnitDefinitions",
+                            k.name, c.name
+                        ),
+                    ));
+                }
+            }
+        }
+        // System connectors: only judged when every FMU could be read.
+        if fmu_units.values().all(Option::is_some) {
+            for (u, name, origin) in &self.system_units {
+                let known = ssd_units.contains(u.as_str())
+                    || fmu_units.values().flatten().any(|set| set.contains(u));
+                if !known {
+                    return Err(invalid(
+                        origin.clone(),
+                        format!(
+                            "system connector '{name}': unit '{u}' is defined neither in ssd:Units nor in any FMU's UnitDefinitions"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `isolate="true|false"` on the component's `ssc:Annotation type="org.exocosim"`.
+    fn isolate_flag(&self, node: Node, name: &str) -> Result<bool, SspError> {
+        let Some(anns) = child(node, NS_SSC, "Annotations") else {
+            return Ok(false);
+        };
+        let mut isolate = false;
+        for ann in anns.children().filter(|c| is(*c, NS_SSC, "Annotation")) {
+            if ann.attribute("type") != Some(ANNOTATION_TYPE) {
+                continue;
+            }
+            for e in ann.descendants().filter(Node::is_element) {
+                if let Some(v) = e.attribute("isolate") {
+                    isolate = match v.trim() {
+                        "true" | "1" => true,
+                        "false" | "0" => false,
+                        _ => {
+                            return Err(invalid(
+                                self.origin(e),
+                                format!("component '{name}': isolate=\"{v}\" is not a boolean"),
+                            ));
+                        }
+                    };
+                }
+            }
+        }
+        Ok(isolate)
+    }
+
     fn resolve(&self, source: &str) -> PathBuf {
         let s = source.strip_prefix("file:").unwrap_or(source);
         let p = Path::new(s);
@@ -629,10 +846,7 @@ impl<'a, 'i> Reader<'a, 'i> {
     /// All parameter values of an `ssd:ParameterBindings` element, keyed by name with the
     /// binding's `prefix` prepended, inline sets and `.ssv` files alike.
     #[allow(clippy::type_complexity)]
-    fn read_bindings(
-        &mut self,
-        bindings: Node,
-    ) -> Result<Vec<(String, (StartValue, Origin))>, SspError> {
+    fn read_bindings(&mut self, bindings: Node) -> Result<Vec<(String, Bound)>, SspError> {
         let mut out = Vec::new();
         for b in bindings
             .children()
@@ -653,20 +867,18 @@ impl<'a, 'i> Reader<'a, 'i> {
             }
             if let Some(source) = b.attribute("source") {
                 let path = self.resolve(source);
-                let text = std::fs::read_to_string(&path).map_err(|e| {
+                let text = xml_text::read_regular_file(&path).map_err(|e| {
                     invalid(
                         self.origin(b),
                         format!("cannot read parameter file '{}': {e}", path.display()),
                     )
                 })?;
-                let doc = Document::parse(&text).map_err(|e| SspError::Xml {
-                    path: path.clone(),
-                    message: e.to_string(),
-                })?;
+                let doc = parse_xml(&text, &path)?;
                 let sub = Reader {
                     file: path.clone(),
                     base: self.base.clone(),
                     doc: &doc,
+                    lines: LineIndex::new(&text),
                     components: Vec::new(),
                     element_map: HashMap::new(),
                     system_connectors: HashMap::new(),
@@ -674,6 +886,9 @@ impl<'a, 'i> Reader<'a, 'i> {
                     units: Vec::new(),
                     warnings: Vec::new(),
                     next_system: 0,
+                    undeclared: Default::default(),
+                    pending_enums: Vec::new(),
+                    system_units: Vec::new(),
                 };
                 let root = doc.root_element();
                 let set = if is(root, NS_SSV, "ParameterSet") {
@@ -702,7 +917,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         &self,
         set: Node,
         prefix: &str,
-        out: &mut Vec<(String, (StartValue, Origin))>,
+        out: &mut Vec<(String, Bound)>,
     ) -> Result<(), SspError> {
         let Some(params) = child(set, NS_SSV, "Parameters") else {
             return Ok(());
@@ -729,7 +944,10 @@ impl<'a, 'i> Reader<'a, 'i> {
                 )
             };
             let value = match v.tag_name().name() {
-                "Real" => StartValue::Real(raw.trim().parse().map_err(|_| bad())?),
+                "Real" => match raw.trim().parse::<f64>() {
+                    Ok(x) if !x.is_nan() => StartValue::Real(x),
+                    _ => return Err(bad()),
+                },
                 "Integer" => StartValue::Integer(raw.trim().parse().map_err(|_| bad())?),
                 "Boolean" => StartValue::Boolean(match raw.trim() {
                     "true" | "1" => true,
@@ -737,6 +955,9 @@ impl<'a, 'i> Reader<'a, 'i> {
                     _ => return Err(bad()),
                 }),
                 "String" => StartValue::String(raw.to_owned()),
+                // An item name, resolved against the FMU's enumeration type once the
+                // whole system is read ([`Reader::resolve_enumerations`]).
+                "Enumeration" => StartValue::String(raw.trim().to_owned()),
                 other => {
                     return Err(invalid(
                         self.origin(v),
@@ -744,7 +965,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                     ));
                 }
             };
-            out.push((format!("{prefix}{name}"), (value, self.origin(p))));
+            let enumeration = v.tag_name().name() == "Enumeration";
+            out.push((
+                format!("{prefix}{name}"),
+                (value, self.origin(p), enumeration),
+            ));
         }
         Ok(())
     }
@@ -754,7 +979,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         &mut self,
         system: usize,
         name: &str,
-        (value, origin): (StartValue, Origin),
+        (value, origin, enumeration): Bound,
         node: Node,
     ) -> Result<(), SspError> {
         let mut sys = system;
@@ -768,11 +993,16 @@ impl<'a, 'i> Reader<'a, 'i> {
             };
             match self.element_map.get(&(sys, element.to_owned())) {
                 Some(ElementRef::Component(c)) => {
-                    self.components[*c].parameters.push(ParameterValue {
+                    let c = *c;
+                    self.components[c].parameters.push(ParameterValue {
                         variable: tail.to_owned(),
                         value,
                         origin,
                     });
+                    if enumeration {
+                        self.pending_enums
+                            .push((c, self.components[c].parameters.len() - 1));
+                    }
                     return Ok(());
                 }
                 Some(ElementRef::System(s)) => {
@@ -830,6 +1060,17 @@ impl<'a, 'i> Reader<'a, 'i> {
                 }
                 Some(ElementRef::Component(c)) => {
                     let comp = &self.components[*c];
+                    if comp.connectors.is_empty() {
+                        // SSP 1.0 connections refer to declared connectors; ecos and
+                        // libcosim refuse this, exocosim accepts it with a warning.
+                        let mut undeclared = self.undeclared.borrow_mut();
+                        let entry = undeclared
+                            .entry(*c)
+                            .or_insert_with(|| (self.origin(node), Vec::new()));
+                        if !entry.1.iter().any(|k| k == connector) {
+                            entry.1.push(connector.to_owned());
+                        }
+                    }
                     if !comp.connectors.is_empty()
                         && !comp.connectors.iter().any(|k| k.name == connector)
                     {
@@ -910,10 +1151,20 @@ impl<'a, 'i> Reader<'a, 'i> {
         let mut transform = None;
         for t in node.children().filter(Node::is_element) {
             if is(t, NS_SSC, "LinearTransformation") {
-                transform = Some(Affine {
+                let affine = Affine {
                     factor: self.opt_f64(t, "factor")?.unwrap_or(1.0),
                     offset: self.opt_f64(t, "offset")?.unwrap_or(0.0),
-                });
+                };
+                if !(affine.factor.is_finite() && affine.offset.is_finite()) {
+                    return Err(invalid(
+                        self.origin(t),
+                        format!(
+                            "ssc:LinearTransformation factor=\"{}\" offset=\"{}\": both must be finite",
+                            affine.factor, affine.offset
+                        ),
+                    ));
+                }
+                transform = Some(affine);
             } else if t.tag_name().namespace() == Some(NS_SSC)
                 && t.tag_name().name().ends_with("Transformation")
             {

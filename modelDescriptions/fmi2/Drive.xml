@@ -1,0 +1,218 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Drive" guid="{exocosim-Drive-0.1.0-1}" description="Maxon EPOS4 in Cyclic Synchronous Position mode: cascaded position/velocity loop, current limit, latched following-error fault" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="Drive" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000.0"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="rpm" factor="9.54929658551372"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="DriveMotor" description="Motor behind the drive: increments per revolution and default gains">
+      <Enumeration>
+        <Item name="EC45flat" value="1" description="EC 45 flat + CSD-17-2A-100: 819200 increments/rev"/>
+        <Item name="EC90flat" value="2" description="EC 90 flat + CSD-17-2A-100: 2560000 increments/rev"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="DriveJoint" description="Mechanical stops of the joint (zero of the increments = lower stop)">
+      <Enumeration>
+        <Item name="custom" value="1" description="lower_stop / upper_stop as set"/>
+        <Item name="spherical_1" value="2" description="3-dof joint 1: -64 .. 46 deg (Table 2.14)"/>
+        <Item name="spherical_2" value="3" description="3-dof joint 2: 3 .. 173 deg (Table 2.14)"/>
+        <Item name="spherical_3" value="4" description="3-dof joint 3: -50 .. 130 deg (Table 2.14)"/>
+        <Item name="bench_1" value="5" description="2-dof test bench joint 1: -15 .. 15 deg (Table 2.12)"/>
+        <Item name="bench_2" value="6" description="2-dof test bench joint 2: -30 .. 5 deg (Table 2.12)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TargetSource" description="Which target input the drive follows">
+      <Enumeration>
+        <Item name="position" value="1" description="target_position [rad]"/>
+        <Item name="increments" value="2" description="target_increments from the lower stop"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ControllerStructure" description="EPOS4 position controller structure">
+      <Enumeration>
+        <Item name="cascaded" value="1" description="position PI + velocity PI with feed-forward"/>
+        <Item name="pid" value="2" description="single position PID producing the current"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning"/>
+    <Category name="logStatusDiscard" description="Calls that return discard"/>
+    <Category name="logStatusError" description="Calls that return an error"/>
+    <Category name="logStatusFatal" description="Calls that return fatal"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="target_position" valueReference="1" description="Position target, joint side (target_source = position)" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="target_increments" valueReference="2" description="Position target in increments from the lower stop (target_source = increments)" causality="input" variability="discrete">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="motor_angle" valueReference="3" description="Motor shaft angle (Motor.angle)" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="motor_speed" valueReference="4" description="Motor shaft speed (Motor.speed)" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="enable" valueReference="5" description="Operation enabled; false: zero current and cleared integrators" causality="input" variability="discrete">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="fault_reset" valueReference="6" description="Rising edge: clear the latched fault if the following error is inside the window" causality="input" variability="discrete">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="current_command" valueReference="10" description="Current command to the motor (0 while faulted or disabled)" causality="output" variability="continuous">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="position_actual" valueReference="11" description="Position actual value, joint side (motor encoder / ratio)" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="position_actual_increments" valueReference="12" description="Position actual value in increments from the lower stop" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="following_error" valueReference="13" description="Limited target minus position actual" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="velocity_demand" valueReference="14" description="Velocity demand of the position loop, joint side" causality="output" variability="continuous">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="limited_target" valueReference="15" description="Target after saturation into the stops" causality="output" variability="continuous">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="fault" valueReference="16" description="Latched following-error fault" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="current_limited" valueReference="17" description="The current command is at current_limit" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="target_limited" valueReference="18" description="The target was outside the stops and was saturated" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="motor" valueReference="100" description="Motor: increments per revolution and default gains" causality="parameter" variability="fixed">
+      <Enumeration declaredType="DriveMotor" start="1"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="joint" valueReference="101" description="Joint whose stops set the zero and the software limits" causality="parameter" variability="fixed">
+      <Enumeration declaredType="DriveJoint" start="2"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="target_source" valueReference="102" description="Follow target_position (rad) or target_increments" causality="parameter" variability="fixed">
+      <Enumeration declaredType="TargetSource" start="1"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="structure" valueReference="103" description="Position controller structure" causality="parameter" variability="fixed">
+      <Enumeration declaredType="ControllerStructure" start="1"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="lower_stop" valueReference="104" description="Lower mechanical stop: increment zero and lower software limit (default: the joint&apos;s)" causality="parameter" variability="fixed">
+      <Real unit="rad" start="-1.117010721276371"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="upper_stop" valueReference="105" description="Upper mechanical stop: upper software limit (default: the joint&apos;s)" causality="parameter" variability="fixed">
+      <Real unit="rad" start="0.8028514559173916"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="position_kp" valueReference="110" description="Position P gain [1/s] (cascaded) or PID Kp [A/rad]; default 6 (both motors)" causality="parameter" variability="fixed">
+      <Real start="6.0"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="position_ki" valueReference="111" description="Position I gain [1/s2] (cascaded) or PID Ki [A/(rad.s)]; default 0" causality="parameter" variability="fixed">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="position_kd" valueReference="112" description="PID derivative gain [A.s/rad] (structure = pid only); default 0" causality="parameter" variability="fixed">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="velocity_kp" valueReference="113" description="Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64" causality="parameter" variability="fixed">
+      <Real start="32.0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="velocity_ki" valueReference="114" description="Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384" causality="parameter" variability="fixed">
+      <Real start="192.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="velocity_feedforward" valueReference="115" description="Velocity feed-forward factor (1 = target rate)" causality="parameter" variability="fixed">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="acceleration_feedforward" valueReference="116" description="Acceleration feed-forward [A.s2/rad]; default 0" causality="parameter" variability="fixed">
+      <Real start="0.0"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="current_limit" valueReference="117" description="Output current limit; default twice the motor&apos;s nominal current (EC45 8 A, EC90 12 A)" causality="parameter" variability="fixed">
+      <Real unit="A" start="8.0"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="following_error_window" valueReference="118" description="Following error window (EPOS4 0x6065); default 5 deg" causality="parameter" variability="fixed">
+      <Real unit="rad" start="0.08726646259971647"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="increments_per_revolution" valueReference="119" description="Output-side increments per revolution (EC45 819200, EC90 2560000)" causality="parameter" variability="fixed">
+      <Real start="819200.0"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="gear_ratio" valueReference="120" description="Motor turns per joint turn (CSD-17-2A-100: 100)" causality="parameter" variability="fixed">
+      <Real start="100.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="8" dependencies="2 3 4 5 6"/>
+      <Unknown index="9" dependencies="4"/>
+      <Unknown index="10" dependencies="4"/>
+      <Unknown index="11" dependencies="2 3 4"/>
+      <Unknown index="12" dependencies="2 3 4"/>
+      <Unknown index="13" dependencies="2 3"/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies="2 3 4 5 6"/>
+      <Unknown index="16" dependencies="2 3"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

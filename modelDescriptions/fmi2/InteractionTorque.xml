@@ -1,0 +1,123 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="InteractionTorque" guid="{exocosim-InteractionTorque-0.1.0-1}" description="The patient&apos;s push-and-release torque on each joint (raised-cosine rise and release)" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="InteractionTorque" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000.0"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+      <DisplayUnit name="mN.m" factor="1000.0"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning"/>
+    <Category name="logStatusDiscard" description="Calls that return discard"/>
+    <Category name="logStatusError" description="Calls that return an error"/>
+    <Category name="logStatusFatal" description="Calls that return fatal"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="interaction_torque_1" valueReference="1" description="Patient&apos;s torque on joint 1, positive forward" causality="output" variability="continuous">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="impulse_1" valueReference="4" description="Impulse of the push on joint 1 [N.m.s]" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="push_start_1" valueReference="110" description="Start of the push on joint 1" causality="parameter" variability="fixed">
+      <Real unit="s" start="2.0"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="push_duration_1" valueReference="113" description="Push on joint 1 from start of rise to end of release" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="push_torque_1" valueReference="116" description="Plateau torque of the push on joint 1" causality="parameter" variability="fixed">
+      <Real unit="N.m" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="push_ramp_1" valueReference="119" description="Rise and release time of the push on joint 1" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="0.2"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="interaction_torque_2" valueReference="2" description="Patient&apos;s torque on joint 2, positive forward" causality="output" variability="continuous">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="impulse_2" valueReference="5" description="Impulse of the push on joint 2 [N.m.s]" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="push_start_2" valueReference="111" description="Start of the push on joint 2" causality="parameter" variability="fixed">
+      <Real unit="s" start="4.5"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="push_duration_2" valueReference="114" description="Push on joint 2 from start of rise to end of release" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="push_torque_2" valueReference="117" description="Plateau torque of the push on joint 2" causality="parameter" variability="fixed">
+      <Real unit="N.m" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="push_ramp_2" valueReference="120" description="Rise and release time of the push on joint 2" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="0.2"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="interaction_torque_3" valueReference="3" description="Patient&apos;s torque on joint 3, positive forward" causality="output" variability="continuous">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="impulse_3" valueReference="6" description="Impulse of the push on joint 3 [N.m.s]" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="push_start_3" valueReference="112" description="Start of the push on joint 3" causality="parameter" variability="fixed">
+      <Real unit="s" start="7.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="push_duration_3" valueReference="115" description="Push on joint 3 from start of rise to end of release" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="push_torque_3" valueReference="118" description="Plateau torque of the push on joint 3" causality="parameter" variability="fixed">
+      <Real unit="N.m" start="5.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="push_ramp_3" valueReference="121" description="Rise and release time of the push on joint 3" causality="parameter" variability="fixed">
+      <Real unit="s" min="0.0" start="0.2"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="gain" valueReference="100" description="Scale of every torque (0: no patient)" causality="parameter" variability="tunable">
+      <Real start="1.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,184 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="ArmDynamics" instantiationToken="{exocosim-ArmDynamics-0.1.0-1}" description="Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="ArmDynamics" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000.0"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+      <DisplayUnit name="mN.m" factor="1000.0"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="rpm" factor="9.54929658551372"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+      <DisplayUnit name="g.cm2" factor="10000000.0"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="ChainSelect" description="Built-in exoskeleton chain (thesis Tables 2.8-2.14)">
+      <Item name="case_study" value="1" description="2-dof scapular chain, case study (Tables 2.8, 2.10; standard DH)"/>
+      <Item name="test_bench" value="2" description="2-dof scapular chain, test bench (Tables 2.11, 2.12; standard DH)"/>
+      <Item name="spherical" value="3" description="3-dof spherical glenohumeral chain (Tables 2.13, 2.14; modified DH)"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
+    <Category name="logStatusWarning" description="Calls that return a warning"/>
+    <Category name="logStatusDiscard" description="Calls that return discard"/>
+    <Category name="logStatusError" description="Calls that return an error"/>
+    <Category name="logStatusFatal" description="Calls that return fatal"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="spring_torque_1" valueReference="1" description="Spring.torque of joint 1: drives the link forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="interaction_torque_1" valueReference="4" description="Patient&apos;s torque on joint 1, positive forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="q1" valueReference="10" description="Joint 1 angle (to Spring.load_angle)" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="qd1" valueReference="13" description="Joint 1 speed (to Spring.load_speed)" causality="output" variability="continuous" unit="rad/s"/>
+    <Float64 name="gravity_torque_1" valueReference="16" description="g(q) of joint 1: torque needed to hold the arm" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="stop_torque_1" valueReference="19" description="Mechanical stop torque on joint 1" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="initial_q1" valueReference="101" description="Joint 1 angle at the start (default: middle of its range)" causality="parameter" variability="fixed" unit="rad" start="-0.15707963267948966"/>
+    <Float64 name="initial_qd1" valueReference="104" description="Joint 1 speed at the start" causality="parameter" variability="fixed" unit="rad/s" start="0.0"/>
+    <Float64 name="friction_1" valueReference="113" description="Viscous friction of joint 1 (default 0.5, assumed)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.5"/>
+    <Float64 name="mass_1" valueReference="200" description="Mass of body 1" causality="parameter" variability="fixed" unit="kg" start="0.5"/>
+    <Float64 name="com_x_1" valueReference="201" description="Centre of mass x (body frame) of body 1" causality="parameter" variability="fixed" unit="m" start="0.05"/>
+    <Float64 name="com_y_1" valueReference="202" description="Centre of mass y (body frame) of body 1" causality="parameter" variability="fixed" unit="m" start="0.0"/>
+    <Float64 name="com_z_1" valueReference="203" description="Centre of mass z (body frame) of body 1" causality="parameter" variability="fixed" unit="m" start="0.0"/>
+    <Float64 name="ixx_1" valueReference="204" description="Inertia xx about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="iyy_1" valueReference="205" description="Inertia yy about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="izz_1" valueReference="206" description="Inertia zz about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="ixy_1" valueReference="207" description="Inertia xy about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="ixz_1" valueReference="208" description="Inertia xz about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="iyz_1" valueReference="209" description="Inertia yz about the centre of mass of body 1" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="spring_torque_2" valueReference="2" description="Spring.torque of joint 2: drives the link forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="interaction_torque_2" valueReference="5" description="Patient&apos;s torque on joint 2, positive forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="q2" valueReference="11" description="Joint 2 angle (to Spring.load_angle)" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="qd2" valueReference="14" description="Joint 2 speed (to Spring.load_speed)" causality="output" variability="continuous" unit="rad/s"/>
+    <Float64 name="gravity_torque_2" valueReference="17" description="g(q) of joint 2: torque needed to hold the arm" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="stop_torque_2" valueReference="20" description="Mechanical stop torque on joint 2" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="initial_q2" valueReference="102" description="Joint 2 angle at the start (default: middle of its range)" causality="parameter" variability="fixed" unit="rad" start="1.53588974175501"/>
+    <Float64 name="initial_qd2" valueReference="105" description="Joint 2 speed at the start" causality="parameter" variability="fixed" unit="rad/s" start="0.0"/>
+    <Float64 name="friction_2" valueReference="114" description="Viscous friction of joint 2 (default 0.5, assumed)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.5"/>
+    <Float64 name="mass_2" valueReference="210" description="Mass of body 2" causality="parameter" variability="fixed" unit="kg" start="0.5"/>
+    <Float64 name="com_x_2" valueReference="211" description="Centre of mass x (body frame) of body 2" causality="parameter" variability="fixed" unit="m" start="0.05"/>
+    <Float64 name="com_y_2" valueReference="212" description="Centre of mass y (body frame) of body 2" causality="parameter" variability="fixed" unit="m" start="0.0"/>
+    <Float64 name="com_z_2" valueReference="213" description="Centre of mass z (body frame) of body 2" causality="parameter" variability="fixed" unit="m" start="0.0"/>
+    <Float64 name="ixx_2" valueReference="214" description="Inertia xx about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="iyy_2" valueReference="215" description="Inertia yy about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="izz_2" valueReference="216" description="Inertia zz about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.001"/>
+    <Float64 name="ixy_2" valueReference="217" description="Inertia xy about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="ixz_2" valueReference="218" description="Inertia xz about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="iyz_2" valueReference="219" description="Inertia yz about the centre of mass of body 2" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="spring_torque_3" valueReference="3" description="Spring.torque of joint 3: drives the link forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="interaction_torque_3" valueReference="6" description="Patient&apos;s torque on joint 3, positive forward" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="q3" valueReference="12" description="Joint 3 angle (to Spring.load_angle)" causality="output" variability="continuous" unit="rad"/>
+    <Float64 name="qd3" valueReference="15" description="Joint 3 speed (to Spring.load_speed)" causality="output" variability="continuous" unit="rad/s"/>
+    <Float64 name="gravity_torque_3" valueReference="18" description="g(q) of joint 3: torque needed to hold the arm" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="stop_torque_3" valueReference="21" description="Mechanical stop torque on joint 3" causality="output" variability="continuous" unit="N.m"/>
+    <Float64 name="initial_q3" valueReference="103" description="Joint 3 angle at the start (default: middle of its range)" causality="parameter" variability="fixed" unit="rad" start="0.6981317007977319"/>
+    <Float64 name="initial_qd3" valueReference="106" description="Joint 3 speed at the start" causality="parameter" variability="fixed" unit="rad/s" start="0.0"/>
+    <Float64 name="friction_3" valueReference="115" description="Viscous friction of joint 3 (default 0.5, assumed)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="0.5"/>
+    <Float64 name="mass_3" valueReference="220" description="Mass of body 3" causality="parameter" variability="fixed" unit="kg" start="3.0"/>
+    <Float64 name="com_x_3" valueReference="221" description="Centre of mass x (body frame) of body 3" causality="parameter" variability="fixed" unit="m" start="0.0"/>
+    <Float64 name="com_y_3" valueReference="222" description="Centre of mass y (body frame) of body 3" causality="parameter" variability="fixed" unit="m" start="0.22993"/>
+    <Float64 name="com_z_3" valueReference="223" description="Centre of mass z (body frame) of body 3" causality="parameter" variability="fixed" unit="m" start="0.1078"/>
+    <Float64 name="ixx_3" valueReference="224" description="Inertia xx about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.003000000000000001"/>
+    <Float64 name="iyy_3" valueReference="225" description="Inertia yy about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.003000000000000001"/>
+    <Float64 name="izz_3" valueReference="226" description="Inertia zz about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.003000000000000001"/>
+    <Float64 name="ixy_3" valueReference="227" description="Inertia xy about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="ixz_3" valueReference="228" description="Inertia xz about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="iyz_3" valueReference="229" description="Inertia yz about the centre of mass of body 3" causality="parameter" variability="fixed" unit="kg.m2" start="0.0"/>
+    <Float64 name="gravity_x" valueReference="107" description="Gravity in the chain&apos;s base frame (default (0, 0, -9.80665): base z up)" causality="parameter" variability="fixed" unit="m/s2" start="0.0"/>
+    <Float64 name="gravity_y" valueReference="108" description="Gravity in the chain&apos;s base frame (default (0, 0, -9.80665): base z up)" causality="parameter" variability="fixed" unit="m/s2" start="0.0"/>
+    <Float64 name="gravity_z" valueReference="109" description="Gravity in the chain&apos;s base frame (default (0, 0, -9.80665): base z up)" causality="parameter" variability="fixed" unit="m/s2" start="-9.80665"/>
+    <Float64 name="x" valueReference="22" description="End-effector x (base frame)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="y" valueReference="23" description="End-effector y (base frame)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="z" valueReference="24" description="End-effector z (base frame)" causality="output" variability="continuous" unit="m"/>
+    <Float64 name="kinetic_energy" valueReference="30" description="Kinetic energy qd&apos; M qd / 2" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="potential_energy" valueReference="31" description="Gravitational potential energy (zero at the base origin&apos;s height)" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="stop_energy" valueReference="32" description="Elastic energy stored in the mechanical stops" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="input_work" valueReference="33" description="Work done on the arm by the spring and interaction torques" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="friction_loss" valueReference="34" description="Energy dissipated by joint friction" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="stop_loss" valueReference="35" description="Energy dissipated in the stops&apos; dampers" causality="output" variability="continuous" unit="J"/>
+    <Float64 name="energy_balance" valueReference="36" description="Stored + dissipated - input work: constant up to the integration error" causality="output" variability="continuous" unit="J"/>
+    <Enumeration name="chain" valueReference="100" description="Built-in chain; body defaults and stops come from it" causality="parameter" variability="fixed" declaredType="ChainSelect" start="3"/>
+    <Float64 name="stop_stiffness" valueReference="110" description="Stiffness of the mechanical stops (default 2e4)" causality="parameter" variability="fixed" unit="N.m/rad" start="20000.0"/>
+    <Float64 name="stop_damping" valueReference="111" description="Damping of the stops while in contact (default 20)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="20.0"/>
+    <Float64 name="internal_step" valueReference="112" description="Fixed internal RK4 step (default 0.25 ms)" causality="parameter" variability="fixed" unit="s" start="0.00025"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="13" dependencies=""/>
+    <Output valueReference="16" dependencies=""/>
+    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="11" dependencies=""/>
+    <Output valueReference="14" dependencies=""/>
+    <Output valueReference="17" dependencies=""/>
+    <Output valueReference="20" dependencies=""/>
+    <Output valueReference="12" dependencies=""/>
+    <Output valueReference="15" dependencies=""/>
+    <Output valueReference="18" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22" dependencies=""/>
+    <Output valueReference="23" dependencies=""/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="30" dependencies=""/>
+    <Output valueReference="31" dependencies=""/>
+    <Output valueReference="32" dependencies=""/>
+    <Output valueReference="33" dependencies=""/>
+    <Output valueReference="34" dependencies=""/>
+    <Output valueReference="35" dependencies=""/>
+    <Output valueReference="36" dependencies=""/>
+    <InitialUnknown valueReference="10"/>
+    <InitialUnknown valueReference="13"/>
+    <InitialUnknown valueReference="16"/>
+    <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="11"/>
+    <InitialUnknown valueReference="14"/>
+    <InitialUnknown valueReference="17"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="12"/>
+    <InitialUnknown valueReference="15"/>
+    <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24"/>
+    <InitialUnknown valueReference="30"/>
+    <InitialUnknown valueReference="31"/>
+    <InitialUnknown valueReference="32"/>
+    <InitialUnknown valueReference="33"/>
+    <InitialUnknown valueReference="34"/>
+    <InitialUnknown valueReference="35"/>
+    <InitialUnknown valueReference="36"/>
+  </ModelStructure>
+</fmiModelDescription>
