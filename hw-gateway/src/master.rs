@@ -548,6 +548,7 @@ impl Gateway {
                         deadline = Instant::now() + self.config.sdo_timeout;
                     }
                     ClientStep::Done(d) => return Ok(d),
+                    ClientStep::Stale => {}
                 },
                 Some(f) => self.handle(&f),
                 None => {}

@@ -7,7 +7,13 @@
 //! SYNC-driven PDOs (RPDO1 applied at the SYNC after it, TPDO1 on every SYNC, TPDO2 on
 //! every n-th per 0x1801:02), and CSP following through the same physics as the FMUs: the
 //! EPOS4 cascade of `exo-control::epos4` driving the `sea-physics` drivetrain (EC45 +
-//! CSD-17-2A-100 + the joint's FSJ45 spring + a free load). After each SYNC the joint's
+//! CSD-17-2A-100 + the joint's FSJ45 spring). The springs drive the links of the 3-dof
+//! spherical chain as the simulated systems' ArmDynamics FMU integrates them (`arm-dynamics`
+//! with [`ArmParams::defaults_for`]: gravity, the 3 kg tip load, viscous friction, the
+//! Table 2.14 stops), so the twin answers a gateway as the simulated `exo-3dof-*` systems'
+//! plant does; with fewer than three joints (or `--no-arm`) each spring drives a free load.
+//! Motors start at ratio·q0 with the link at q0, so the springs start relaxed (as the
+//! system generator sets `initial_angle` and `initial_q`). After each SYNC the joint's
 //! AksIM-2 board sends the gear- and link-side angles on the encoder bus with the layout.
 //!
 //! Drive-side safety as EPOS4 does it: following error beyond 0x6065 → EMCY 0x8611 and
@@ -23,6 +29,7 @@ use crate::canopen::{cob, is_sync, split_cob};
 use crate::encoder::{EncoderLayout, Side};
 use crate::frame::Frame;
 use crate::transport::{self, CanBus};
+use arm_dynamics::{Arm, ArmInputs, ArmModel, ArmParams};
 use exo_control::epos4::{DriveMotor, Epos4, Epos4Inputs, Epos4Params};
 use sea_physics::{
     Drivetrain, DrivetrainParams, LoadParams, MotorState, SpringParams, SpringPreset,
@@ -57,6 +64,13 @@ pub struct TwinOptions {
     /// Injections applied at start (the CLI's `--fault`), each with its delay.
     pub scheduled: Vec<(Duration, Injection)>,
     pub verbose: bool,
+    /// Couple the links through the 3-dof arm (only with exactly three joints; otherwise
+    /// each spring drives a free load).
+    pub arm: bool,
+    /// The drives' position-loop gain Kp_p \[1/s\] (None: the EPOS4 EC45 default). A
+    /// real EPOS4 keeps its tuned gains in its own memory, so the gateway does not write
+    /// them; the twin takes them here to match a simulated system's Drive `position_kp`.
+    pub position_kp: Option<f64>,
 }
 
 impl TwinOptions {
@@ -89,6 +103,8 @@ impl TwinOptions {
             duration: None,
             scheduled: Vec::new(),
             verbose: false,
+            arm: true,
+            position_kp: None,
         }
     }
 }
@@ -218,7 +234,7 @@ fn u(v: &[u8]) -> u64 {
 }
 
 impl Node {
-    fn new(joint: TwinJoint) -> Result<Node, String> {
+    fn new(joint: TwinJoint, position_kp: Option<f64>) -> Result<Node, String> {
         let n = joint.node;
         let mut physics = Drivetrain::new(joint.drivetrain.clone()).map_err(|e| e.to_string())?;
         let ratio = joint.drivetrain.gear.ratio;
@@ -235,6 +251,9 @@ impl Node {
         p.min_position = -1e3;
         p.max_position = 1e3;
         p.following_error_window = 1e3;
+        if let Some(kp) = position_kp {
+            p.position_kp = kp;
+        }
         let drive = Epos4::new(p).map_err(|e| e.to_string())?;
         let mut od = BTreeMap::new();
         let mut put = |i: u16, s: u8, v: &[u8]| {
@@ -383,7 +402,10 @@ impl Node {
     }
 
     /// One SYNC: apply the RPDO, step the physics over the SYNC period, check limits.
-    fn on_sync(&mut self, out: &mut Vec<Frame>) {
+    ///
+    /// `free_load`: the spring drives the node's own free load (no arm); with the arm the
+    /// external torque is applied on the arm instead and the load state is the arm's.
+    fn on_sync(&mut self, out: &mut Vec<Frame>, free_load: bool) {
         self.syncs += 1;
         if let Some(r) = self.pending.take() {
             self.apply_controlword(r.controlword);
@@ -418,7 +440,7 @@ impl Node {
         }
         // An external torque on the link enters as a load-state nudge: integrate it on
         // the load's speed over the step (free load inertia).
-        if self.external_torque != 0.0 {
+        if free_load && self.external_torque != 0.0 {
             let mut ls = *self.physics.load.state();
             ls.speed += self.external_torque / self.physics.load.params().inertia() * h;
             self.physics.load.set_state(ls);
@@ -578,6 +600,8 @@ pub struct Twin {
     drive_bus: Box<dyn CanBus>,
     encoder_bus: Option<Box<dyn CanBus>>,
     nodes: Vec<Node>,
+    /// The links (None: free loads).
+    arm: Option<Arm>,
     delayed: VecDeque<(Instant, Frame)>,
     enc_error: Vec<bool>,
     enc_silent: Vec<bool>,
@@ -609,14 +633,24 @@ impl Twin {
             .joints
             .iter()
             .cloned()
-            .map(Node::new)
+            .map(|j| Node::new(j, options.position_kp))
             .collect::<Result<Vec<_>, _>>()?;
+        let arm = if options.arm && nodes.len() == 3 {
+            let chain = kinematics::Builtin::ThreeDof.chain();
+            let model = ArmModel::new(&chain, ArmParams::defaults_for(&chain))
+                .map_err(|e| format!("arm: {e}"))?;
+            let q0: Vec<f64> = nodes.iter().map(|n| n.joint.initial_angle).collect();
+            Some(Arm::new(model, &q0, &[0.0; 3]))
+        } else {
+            None
+        };
         let ne = options.layout.encoder.len();
-        Ok(Twin {
+        let mut twin = Twin {
             options,
             drive_bus,
             encoder_bus,
             nodes,
+            arm,
             delayed: VecDeque::new(),
             enc_error: vec![false; ne],
             enc_silent: vec![false; ne],
@@ -624,7 +658,46 @@ impl Twin {
             bus_off: false,
             frames_rx: 0,
             frames_tx: 0,
-        })
+        };
+        twin.links_from_arm();
+        Ok(twin)
+    }
+
+    /// The links' angles \[rad\] (the arm's, or the free loads').
+    pub fn link_angles(&self) -> Vec<f64> {
+        self.nodes
+            .iter()
+            .map(|n| n.physics.load.state().angle)
+            .collect()
+    }
+
+    /// Copy the arm's joint state into each drivetrain's load, so the springs see the
+    /// links where the arm has them (and the link-side encoders read the arm's angles).
+    fn links_from_arm(&mut self) {
+        let Some(arm) = &self.arm else { return };
+        let s = *arm.state();
+        for (i, n) in self.nodes.iter_mut().enumerate() {
+            let mut ls = *n.physics.load.state();
+            ls.angle = s.q[i];
+            ls.speed = s.qd[i];
+            n.physics.load.set_state(ls);
+            n.physics.initialize();
+        }
+    }
+
+    /// Step the arm over one SYNC period with the torques the springs applied over it
+    /// (Gauss–Seidel: drivetrains first, with the links where they were, then the arm).
+    fn step_arm(&mut self) {
+        let Some(arm) = self.arm.as_mut() else { return };
+        let mut inputs = ArmInputs::default();
+        let mut h = 0.0;
+        for (i, n) in self.nodes.iter().enumerate() {
+            inputs.spring_torque[i] = n.physics.outputs().exchanged_spring_torque;
+            inputs.interaction_torque[i] = n.external_torque;
+            h = (n.get_u(0x1006, 0) as f64 * 1e-6).clamp(1e-4, 0.1);
+        }
+        arm.step(&inputs, h);
+        self.links_from_arm();
     }
 
     fn log(&self, m: impl AsRef<str>) {
@@ -740,11 +813,14 @@ impl Twin {
                 }
             }
         } else if is_sync(f) {
+            let free_load = self.arm.is_none();
+            let mut stepped = false;
             for k in 0..self.nodes.len() {
                 if self.nodes[k].nmt != NmtState::Operational {
                     continue;
                 }
-                self.nodes[k].on_sync(&mut out);
+                stepped = true;
+                self.nodes[k].on_sync(&mut out, free_load);
                 let tp = self.nodes[k].tpdos();
                 let n = &mut self.nodes[k];
                 for t in tp {
@@ -757,6 +833,9 @@ impl Twin {
                         None => out.push(t),
                     }
                 }
+            }
+            if stepped {
+                self.step_arm();
             }
             for f in out.drain(..) {
                 self.send_drive(&f);
@@ -940,6 +1019,7 @@ pub fn parse_args(args: &[String]) -> Result<TwinOptions, String> {
     let mut o = TwinOptions::bench_3dof();
     let mut joints = 3usize;
     let mut nodes: Option<Vec<u8>> = None;
+    let mut initial: Option<Vec<f64>> = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut val = |name: &str| {
@@ -994,9 +1074,34 @@ pub fn parse_args(args: &[String]) -> Result<TwinOptions, String> {
                     Injection::parse(spec)?,
                 ));
             }
+            "--no-arm" => o.arm = false,
+            "--position-kp" => {
+                let v = val("--position-kp")?;
+                let kp: f64 = v
+                    .parse()
+                    .map_err(|_| format!("--position-kp: `{v}` is not a number"))?;
+                if !(kp.is_finite() && kp > 0.0) {
+                    return Err(format!("--position-kp: {kp} must be finite and > 0 [1/s]"));
+                }
+                o.position_kp = Some(kp);
+            }
+            "--initial-q" => {
+                let v = val("--initial-q")?;
+                initial = Some(
+                    v.split(',')
+                        .map(|s| {
+                            s.trim()
+                                .parse::<f64>()
+                                .ok()
+                                .filter(|x| x.is_finite())
+                                .ok_or_else(|| format!("--initial-q: `{s}` is not an angle in rad"))
+                        })
+                        .collect::<Result<Vec<_>, _>>()?,
+                )
+            }
             "--verbose" | "-v" => o.verbose = true,
             "--help" | "-h" => {
-                return Err("usage: exocosim-twin [--bus SPEC] [--encoder-bus SPEC] [--joints N] [--nodes 1,2,3] [--layout FILE] [--duration S] [--fault AT_S:KIND[:ARGS]]... [--verbose]".into());
+                return Err("usage: exocosim-twin [--bus SPEC] [--encoder-bus SPEC] [--joints N] [--nodes 1,2,3] [--layout FILE] [--duration S] [--initial-q Q1,Q2,Q3] [--position-kp KP] [--no-arm] [--fault AT_S:KIND[:ARGS]]... [--verbose]\n  --initial-q  joint angles at start [rad] (default: mid-range of the stops); motors start at ratio*q so the springs are relaxed\n  --position-kp  drives' position-loop gain [1/s] (default: the EPOS4 EC45 default)\n  --no-arm     free loads instead of the 3-dof arm (gravity, friction, stops)".into());
             }
             other => return Err(format!("unknown argument `{other}` (try --help)")),
         }
@@ -1011,6 +1116,27 @@ pub fn parse_args(args: &[String]) -> Result<TwinOptions, String> {
                 return Err(format!("--nodes: {id} outside 1..127"));
             }
             j.node = id;
+        }
+    }
+    if let Some(q) = initial {
+        if q.len() != joints {
+            return Err(format!(
+                "--initial-q lists {} angles for {joints} joints",
+                q.len()
+            ));
+        }
+        let limits = kinematics::Builtin::ThreeDof.chain().limits();
+        for (k, (j, q)) in o.joints.iter_mut().zip(q).enumerate() {
+            let l = limits[k];
+            if !(l.lower..=l.upper).contains(&q) {
+                return Err(format!(
+                    "--initial-q: joint {} at {q} rad is outside its stops {}..{} rad",
+                    k + 1,
+                    l.lower,
+                    l.upper
+                ));
+            }
+            j.initial_angle = q;
         }
     }
     o.layout.encoder.retain(|e| e.joint <= joints);

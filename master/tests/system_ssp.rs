@@ -53,15 +53,36 @@ fn unknown_component_in_connection() {
 }
 
 #[test]
-fn unknown_connector_lists_the_declared_ones() {
+fn a_connector_that_is_neither_declared_nor_a_variable_is_an_error() {
     assert_error(
         "unknown_connector.ssd",
         &[
             "unknown_connector.ssd:14",
-            "unknown connector 'yy'",
-            "component 'a'",
-            "u, y",
+            "a.yy -> b.u",
+            "has no variable 'yy'",
         ],
+    );
+}
+
+#[test]
+fn an_undeclared_connector_of_a_real_variable_is_accepted_with_a_warning() {
+    // `a` declares u and y; the connection uses its (real) variable y under a declared name
+    // on one side and an undeclared one on the other.
+    let text = std::fs::read_to_string(data("unknown_connector.ssd"))
+        .unwrap()
+        .replace("startConnector=\"yy\"", "startConnector=\"y\"")
+        .replace(
+            "<ssd:Connector name=\"y\" kind=\"output\"><ssc:Real/></ssd:Connector>",
+            "",
+        );
+    let (_dir, path) = write_temp_ssd(&text);
+    let result = system::load(&path, &mut MockLoader::standard());
+    let sys = result.expect("an undeclared connector is a warning, not an error");
+    let joined = sys.warnings.join("\n");
+    assert!(
+        joined.contains("component 'a' declares only the ssd:Connectors u")
+            && joined.contains("undeclared connectors 'y'"),
+        "{joined}"
     );
 }
 

@@ -54,7 +54,7 @@ def test_bad_system_fails_with_one_line(tmp_path):
     last = [l for l in r.stderr.splitlines() if l.strip()][-1]
     assert last.startswith("exocosim: error: "), r.stderr
     line = next(i for i, l in enumerate(text.splitlines(), 1) if "no_such_input" in l)
-    assert f"bad.ssd:{line}" in last and "unknown connector 'no_such_input'" in last, last
+    assert f"bad.ssd:{line}" in last and "has no variable 'no_such_input'" in last, last
 
 
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
@@ -220,3 +220,17 @@ def test_absurd_times_are_refused_before_the_run(args, says):
 def test_a_run_says_how_many_steps_it_takes():
     r = exocosim("run", SEA_WALL, "--stop-time", "0.05", "--step-size", "1e-3")
     assert "running 50 macro steps of 0.001 s" in r.stderr, r.stderr
+
+
+def test_check_warns_about_an_undeclared_connector_and_accepts_it(tmp_path):
+    """SSP 1.0 connections refer to declared connectors (ecos and libcosim reject others);
+    exocosim accepts a connection to a real variable that the SSD does not declare, and says
+    so in `check`."""
+    text = SEA_WALL.read_text().replace("../target/", str(TARGET_DIR) + "/")
+    text = text.replace('source="spring_spt1p.ssv"', f'source="{ROOT / "systems" / "spring_spt1p.ssv"}"')
+    start = text.index('<ssd:Connector name="motor_angle"')
+    end = text.index("</ssd:Connector>", start) + len("</ssd:Connector>")
+    undeclared = tmp_path / "undeclared.ssd"
+    undeclared.write_text(text[:start] + text[end:])
+    r = exocosim("check", undeclared)
+    assert "warning:" in r.stderr and "undeclared connectors 'motor_angle'" in r.stderr, r.stderr

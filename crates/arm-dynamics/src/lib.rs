@@ -79,9 +79,9 @@ fn bad(name: impl Into<String>, value: f64, allowed: impl Into<String>) -> Param
 /// Mass properties of one link.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Body {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the body frame [m].
+    /// Centre of mass in the body frame \[m\].
     pub com: [f64; 3],
     /// Inertia about the centre of mass in body-frame axes [kg·m²]:
     /// `(ixx, iyy, izz, ixy, ixz, iyz)`.
@@ -156,14 +156,14 @@ pub struct ArmParams {
     pub stop_stiffness: f64,
     /// Damping of the mechanical stops while in contact [N·m·s/rad].
     pub stop_damping: f64,
-    /// Fixed internal RK4 step [s].
+    /// Fixed internal RK4 step \[s\].
     pub internal_step: f64,
 }
 
 /// Default load at the tip: the thesis's 3 kg mass standing in for the patient's arm
 /// (§3.4).
 pub const DEFAULT_TIP_LOAD: f64 = 3.0;
-/// Default mass of the structure links before the last one [kg] (assumed: the thesis
+/// Default mass of the structure links before the last one \[kg\] (assumed: the thesis
 /// gives no link masses for the exoskeleton chains; Table 2.7 is the single-SEA bench).
 pub const DEFAULT_LINK_MASS: f64 = 0.5;
 
@@ -576,7 +576,7 @@ impl ArmModel {
         m[..n].iter().map(|r| r[..n].to_vec()).collect()
     }
 
-    /// Kinetic energy ½·q̇ᵀM(q)q̇ [J].
+    /// Kinetic energy ½·q̇ᵀM(q)q̇ \[J\].
     pub fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
         let m = self.mass_matrix(q);
         let n = self.dof();
@@ -589,7 +589,7 @@ impl ArmModel {
         0.5 * e
     }
 
-    /// Gravitational potential energy −Σ mᵢ·g·cᵢ [J] (zero with every centre of mass at the
+    /// Gravitational potential energy −Σ mᵢ·g·cᵢ \[J\] (zero with every centre of mass at the
     /// base origin's height).
     pub fn potential_energy(&self, q: &[f64]) -> f64 {
         let mut bk = [BODY_ZERO; MAX_DOF];
@@ -699,28 +699,28 @@ pub struct ArmInputs {
 /// Integrated state and energy accumulators.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ArmState {
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Vec6,
     /// Joint speeds [rad/s].
     pub qd: Vec6,
-    /// ∫ (τ_spring + τ_interaction)·q̇ dt [J]: work done on the arm by the inputs.
+    /// ∫ (τ_spring + τ_interaction)·q̇ dt \[J\]: work done on the arm by the inputs.
     pub input_work: f64,
-    /// ∫ b·q̇² dt [J]: energy lost to viscous friction.
+    /// ∫ b·q̇² dt \[J\]: energy lost to viscous friction.
     pub friction_loss: f64,
-    /// Energy lost in the stops' dampers [J].
+    /// Energy lost in the stops' dampers \[J\].
     pub stop_loss: f64,
 }
 
 /// Energies of the arm at its current state.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ArmEnergies {
-    /// ½ q̇ᵀ M q̇ [J].
+    /// ½ q̇ᵀ M q̇ \[J\].
     pub kinetic: f64,
-    /// Gravitational potential [J].
+    /// Gravitational potential \[J\].
     pub potential: f64,
-    /// Elastic energy in the stops [J].
+    /// Elastic energy in the stops \[J\].
     pub stop_elastic: f64,
-    /// kinetic + potential + stop_elastic + losses − input work [J]: constant for an exact
+    /// kinetic + potential + stop_elastic + losses − input work \[J\]: constant for an exact
     /// integration, so its drift measures the integrator.
     pub balance: f64,
 }

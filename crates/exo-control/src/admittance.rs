@@ -95,7 +95,7 @@ impl AdmittanceGains {
         Ok(())
     }
 
-    /// Time constant with which a viscous-elastic joint returns, β/K [s] (J neglected);
+    /// Time constant with which a viscous-elastic joint returns, β/K \[s\] (J neglected);
     /// infinite for the viscous filter.
     pub fn return_time_constant(&self) -> f64 {
         if self.stiffness > 0.0 {
@@ -193,7 +193,7 @@ fn expm3(a: [[f64; 3]; 3], h: f64) -> [[f64; 3]; 3] {
 /// What one joint's admittance reads each step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct AdmittanceInputs {
-    /// Target from the inverse kinematics θ_ik [rad].
+    /// Target from the inverse kinematics θ_ik \[rad\].
     pub theta_ik: f64,
     /// User torque τ_user [N·m] (see [`user_torque`]).
     pub user_torque: f64,
@@ -215,9 +215,9 @@ pub struct Admittance {
 /// Outputs of one joint.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct AdmittanceOutputs {
-    /// θ_dyn [rad], within ±dyn_limit.
+    /// θ_dyn \[rad\], within ±dyn_limit.
     pub theta_dyn: f64,
-    /// θ_ctrl = θ_ik + θ_dyn saturated into the stops [rad].
+    /// θ_ctrl = θ_ik + θ_dyn saturated into the stops \[rad\].
     pub theta_ctrl: f64,
     /// True while θ_dyn or θ_ctrl is held at a limit.
     pub clamped: bool,
@@ -268,7 +268,7 @@ impl Admittance {
         Ok(())
     }
 
-    /// θ_dyn [rad].
+    /// θ_dyn \[rad\].
     pub fn theta_dyn(&self) -> f64 {
         self.theta_dyn
     }

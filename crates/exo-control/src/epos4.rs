@@ -64,11 +64,11 @@ pub struct Epos4Params {
     pub increments_per_revolution: f64,
     /// Gear ratio between motor and joint (CSD-17-2A-100: 100).
     pub gear_ratio: f64,
-    /// Joint angle of increment 0: the lower mechanical stop [rad].
+    /// Joint angle of increment 0: the lower mechanical stop \[rad\].
     pub zero_offset: f64,
-    /// Lower software position limit [rad] (targets are saturated into the limits).
+    /// Lower software position limit \[rad\] (targets are saturated into the limits).
     pub min_position: f64,
-    /// Upper software position limit [rad].
+    /// Upper software position limit \[rad\].
     pub max_position: f64,
     /// Position P gain Kp_p [1/s] (cascaded) or PID Kp [A/rad].
     pub position_kp: f64,
@@ -84,9 +84,9 @@ pub struct Epos4Params {
     pub velocity_feedforward: f64,
     /// Acceleration feed-forward k_aff [A·s²/rad] (current per output acceleration).
     pub acceleration_feedforward: f64,
-    /// Output current limit [A].
+    /// Output current limit \[A\].
     pub current_limit: f64,
-    /// Following error window [rad]; beyond it the fault latches.
+    /// Following error window \[rad\]; beyond it the fault latches.
     pub following_error_window: f64,
 }
 
@@ -137,7 +137,7 @@ impl Epos4Params {
         }
     }
 
-    /// Sets the zero (lower stop) and the software limits to a joint's stops [rad].
+    /// Sets the zero (lower stop) and the software limits to a joint's stops \[rad\].
     pub fn with_stops(mut self, lower: f64, upper: f64) -> Self {
         self.zero_offset = lower;
         self.min_position = lower;
@@ -212,9 +212,9 @@ impl Default for Epos4Params {
 /// What the drive reads each cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Epos4Inputs {
-    /// Position target, joint side [rad] (before the software limits).
+    /// Position target, joint side \[rad\] (before the software limits).
     pub target: f64,
-    /// Motor shaft angle [rad].
+    /// Motor shaft angle \[rad\].
     pub motor_angle: f64,
     /// Motor shaft speed [rad/s].
     pub motor_speed: f64,
@@ -223,15 +223,15 @@ pub struct Epos4Inputs {
 /// What the drive outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Epos4Outputs {
-    /// Current command to the motor [A] (0 while faulted).
+    /// Current command to the motor \[A\] (0 while faulted).
     pub current_command: f64,
-    /// Position actual value, joint side [rad] (quantised to encoder counts).
+    /// Position actual value, joint side \[rad\] (quantised to encoder counts).
     pub position_actual: f64,
     /// Position actual value in increments from the lower stop.
     pub position_actual_increments: i64,
-    /// Target after the software position limits [rad].
+    /// Target after the software position limits \[rad\].
     pub limited_target: f64,
-    /// Following error θ_t − θ_a [rad].
+    /// Following error θ_t − θ_a \[rad\].
     pub following_error: f64,
     /// Velocity demand of the position loop [rad/s] (cascaded) or v_ff (PID).
     pub velocity_demand: f64,
@@ -248,13 +248,13 @@ pub struct Epos4Outputs {
 pub struct Epos4State {
     /// Integral of the position error [rad·s].
     pub position_integral: f64,
-    /// Integral of the velocity error [rad].
+    /// Integral of the velocity error \[rad\].
     pub velocity_integral: f64,
-    /// Previous cycle's limited target [rad]; `None` before the first cycle.
+    /// Previous cycle's limited target \[rad\]; `None` before the first cycle.
     pub previous_target: Option<f64>,
     /// Previous cycle's feed-forward velocity [rad/s].
     pub previous_velocity_ff: f64,
-    /// Cycle time seen in the last step [s] (initially 1 ms, the bench's CSP cycle).
+    /// Cycle time seen in the last step \[s\] (initially 1 ms, the bench's CSP cycle).
     pub cycle_time: f64,
     /// Latched following-error fault.
     pub fault: bool,
@@ -290,7 +290,7 @@ impl Epos4 {
         &self.state
     }
 
-    /// Joint angle of a position in increments [rad].
+    /// Joint angle of a position in increments \[rad\].
     pub fn increments_to_rad(&self, increments: f64) -> f64 {
         self.params.zero_offset + increments * TAU / self.params.increments_per_revolution
     }

@@ -1,6 +1,6 @@
 //! Exercise paths and the patient's interaction torques.
 //!
-//! * [`Path`]: columns of a CSV (`t` or `time` [s], then any named channels: joint angles,
+//! * [`Path`]: columns of a CSV (`t` or `time` \[s\], then any named channels: joint angles,
 //!   poses) sampled at any time with linear or cubic interpolation, holding the first value
 //!   before the start and the last after the end (an exercise ends at rest, not
 //!   extrapolated past the stops).
@@ -143,12 +143,12 @@ impl Path {
         self.names.iter().position(|n| n == name)
     }
 
-    /// Time of the last row [s].
+    /// Time of the last row \[s\].
     pub fn end_time(&self) -> f64 {
         *self.times.last().expect("a path has rows")
     }
 
-    /// Time of the first row [s].
+    /// Time of the first row \[s\].
     pub fn start_time(&self) -> f64 {
         self.times[0]
     }
@@ -231,13 +231,13 @@ fn monotone_slopes(t: &[f64], y: &[f64]) -> Vec<f64> {
 /// `start + duration`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PushRelease {
-    /// Start of the rise [s].
+    /// Start of the rise \[s\].
     pub start: f64,
-    /// From the start of the rise to the end of the release [s] (≥ 2·ramp).
+    /// From the start of the rise to the end of the release \[s\] (≥ 2·ramp).
     pub duration: f64,
     /// Plateau torque [N·m], positive in the joint's positive direction.
     pub torque: f64,
-    /// Rise and release time [s].
+    /// Rise and release time \[s\].
     pub ramp: f64,
 }
 
@@ -282,7 +282,7 @@ impl PushRelease {
         self.torque * (self.duration - self.ramp)
     }
 
-    /// End of the release [s].
+    /// End of the release \[s\].
     pub fn end(&self) -> f64 {
         self.start + self.duration
     }

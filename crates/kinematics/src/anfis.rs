@@ -362,7 +362,7 @@ pub struct TrainSummary {
     pub train_rmse: f64,
     /// Validation RMSE of the kept parameters.
     pub validation_rmse: Option<f64>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub seconds: f64,
     /// Per-epoch history.
     pub history: Vec<EpochReport>,

@@ -29,9 +29,9 @@ pub enum Convention {
 /// Closed interval of admissible joint angles (mechanical stops), radians.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
-    /// Lower stop [rad].
+    /// Lower stop \[rad\].
     pub lower: f64,
-    /// Upper stop [rad].
+    /// Upper stop \[rad\].
     pub upper: f64,
 }
 
@@ -44,12 +44,12 @@ impl Limits {
         }
     }
 
-    /// Width of the interval [rad].
+    /// Width of the interval \[rad\].
     pub fn span(&self) -> f64 {
         self.upper - self.lower
     }
 
-    /// Centre of the interval [rad].
+    /// Centre of the interval \[rad\].
     pub fn mid(&self) -> f64 {
         0.5 * (self.lower + self.upper)
     }
@@ -88,13 +88,13 @@ impl Limits {
 /// (Table 2.9, link 3) and of the 3-dof chain (Table 2.13, link 4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Link {
-    /// Link length `a` [m].
+    /// Link length `a` \[m\].
     pub a: f64,
-    /// Link twist `α` [rad].
+    /// Link twist `α` \[rad\].
     pub alpha: f64,
-    /// Link offset `d` [m].
+    /// Link offset `d` \[m\].
     pub d: f64,
-    /// Constant joint angle for fixed rows, or the offset added to the joint variable [rad].
+    /// Constant joint angle for fixed rows, or the offset added to the joint variable \[rad\].
     pub theta: f64,
     /// Revolute joint limits; `None` for a fixed row.
     pub joint: Option<Limits>,

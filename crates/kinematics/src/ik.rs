@@ -13,11 +13,11 @@ use crate::refine::{Outcome, Refinement, Target};
 /// `z = a2·s2 + d1` (§2.6.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwoDof {
-    /// Arm length a2 [m].
+    /// Arm length a2 \[m\].
     pub a2: f64,
-    /// Height d1 [m].
+    /// Height d1 \[m\].
     pub d1: f64,
-    /// Lateral offset d2 [m].
+    /// Lateral offset d2 \[m\].
     pub d2: f64,
     /// Limits of θ1 and θ2.
     pub limits: [Limits; 2],
@@ -156,7 +156,7 @@ impl TwoDof {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Branch {
     /// The thesis's rule (§2.6.5): keep `c2 > 0` unless it lies farther than the threshold
-    /// [rad] from the previous sample. At the fold `c2 = 0` the two branches touch, so the
+    /// \[rad\] from the previous sample. At the fold `c2 = 0` the two branches touch, so the
     /// wrong one also passes the threshold and is followed until it leaves the joint range.
     Threshold(f64),
     /// The candidate nearest to the linear extrapolation of the two previous samples; near the
@@ -222,7 +222,7 @@ impl Differential {
         pinv
     }
 
-    /// One integration step from `q` with the Cartesian velocity `v` [m/s] over `dt` [s];
+    /// One integration step from `q` with the Cartesian velocity `v` [m/s] over `dt` \[s\];
     /// `target` is the desired position at the current sample (used only by the feedback term).
     pub fn step(
         &self,

@@ -10,22 +10,22 @@ use serde::{Deserialize, Serialize};
 /// separate angles come from ratios of two tiny numbers and are dominated by rounding.
 pub const GIMBAL_EPS: f64 = 1e-9;
 
-/// End-effector pose: position [m] and ZYX angles [rad], `R = Rz(roll) · Ry(pitch) · Rx(yaw)`.
+/// End-effector pose: position \[m\] and ZYX angles \[rad\], `R = Rz(roll) · Ry(pitch) · Rx(yaw)`.
 ///
 /// The naming follows §2.1.1 of the thesis, where *roll* φ is about z and *yaw* ψ is about x.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
-    /// Position x [m].
+    /// Position x \[m\].
     pub x: f64,
-    /// Position y [m].
+    /// Position y \[m\].
     pub y: f64,
-    /// Position z [m].
+    /// Position z \[m\].
     pub z: f64,
-    /// φ, rotation about z [rad], in (−π, π].
+    /// φ, rotation about z \[rad\], in (−π, π].
     pub roll: f64,
-    /// θ, rotation about y [rad], in [−π/2, π/2].
+    /// θ, rotation about y \[rad\], in [−π/2, π/2].
     pub pitch: f64,
-    /// ψ, rotation about x [rad], in (−π, π].
+    /// ψ, rotation about x \[rad\], in (−π, π].
     pub yaw: f64,
 }
 
@@ -82,7 +82,7 @@ impl Pose {
         )
     }
 
-    /// Position vector [m].
+    /// Position vector \[m\].
     pub fn position(&self) -> Vector3<f64> {
         Vector3::new(self.x, self.y, self.z)
     }

@@ -228,7 +228,7 @@ pub struct Evaluation {
     pub chain: Chain,
     /// Input representation of the networks.
     pub repr: InputRepr,
-    /// Moving-average window of the filtered solution [samples].
+    /// Moving-average window of the filtered solution \[samples\].
     pub window: usize,
     /// The test trajectory (target joint angles).
     pub trajectory: JointTrajectory,

@@ -20,9 +20,9 @@ pub const DT: f64 = 1e-3;
 pub struct JointTrajectory {
     /// Name for reports.
     pub name: String,
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub dt: f64,
-    /// Joint angles per sample [rad].
+    /// Joint angles per sample \[rad\].
     pub q: Vec<Vec<f64>>,
 }
 
@@ -265,7 +265,7 @@ pub enum Density {
 crate::names::named_enum!(Density, "density", { Sds => "sds", Bds => "bds" });
 
 impl Density {
-    /// Grid step for a chain [rad].
+    /// Grid step for a chain \[rad\].
     pub fn step(self, chain: &Chain) -> f64 {
         let widest = chain.limits().iter().map(|l| l.span()).fold(0.0, f64::max);
         widest
@@ -310,17 +310,17 @@ pub fn training_sets(
 /// Errors of an IK solution `q_hat` against the trajectory it should reproduce.
 #[derive(Debug, Clone, Serialize)]
 pub struct IkErrors {
-    /// Per-joint RMSE [rad].
+    /// Per-joint RMSE \[rad\].
     pub joint_rmse: Vec<f64>,
-    /// Per-joint largest |error| [rad].
+    /// Per-joint largest |error| \[rad\].
     pub joint_max: Vec<f64>,
-    /// RMSE of FK(q_hat) − FK(q) per axis x, y, z [m].
+    /// RMSE of FK(q_hat) − FK(q) per axis x, y, z \[m\].
     pub cartesian_rmse: [f64; 3],
-    /// Largest Euclidean position error [m].
+    /// Largest Euclidean position error \[m\].
     pub cartesian_max: f64,
-    /// Per joint: largest |q̂(k+1) − q̂(k)| [rad].
+    /// Per joint: largest |q̂(k+1) − q̂(k)| \[rad\].
     pub max_step: Vec<f64>,
-    /// Per joint: largest |q(k+1) − q(k)| of the true trajectory [rad].
+    /// Per joint: largest |q(k+1) − q(k)| of the true trajectory \[rad\].
     pub true_max_step: Vec<f64>,
 }
 

@@ -15,10 +15,10 @@ use crate::chain::Chain;
 /// How joint configurations are drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Sampling {
-    /// Regular grid including both stops; `step` is the wanted spacing [rad], rounded so that
+    /// Regular grid including both stops; `step` is the wanted spacing \[rad\], rounded so that
     /// every joint range is divided into whole intervals.
     Grid {
-        /// Nominal spacing [rad].
+        /// Nominal spacing \[rad\].
         step: f64,
     },
     /// Uniform random configurations, reproducible from `seed`.
@@ -33,7 +33,7 @@ pub enum Sampling {
 /// One workspace sample: the joint configuration and the end-effector transform it reaches.
 #[derive(Debug, Clone)]
 pub struct Sample {
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Vec<f64>,
     /// End-effector pose in the base frame.
     pub pose: Isometry3<f64>,
@@ -91,7 +91,7 @@ pub fn sample(chain: &Chain, sampling: Sampling) -> Vec<Sample> {
         .collect()
 }
 
-/// Axis-aligned bounding box of a point set [m].
+/// Axis-aligned bounding box of a point set \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoundingBox {
     /// Smallest coordinates.
@@ -117,7 +117,7 @@ impl BoundingBox {
         Some(b)
     }
 
-    /// Edge lengths [m].
+    /// Edge lengths \[m\].
     pub fn size(&self) -> [f64; 3] {
         [
             self.max[0] - self.min[0],
@@ -130,13 +130,13 @@ impl BoundingBox {
 /// Result of a least-squares sphere fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SphereFit {
-    /// Centre [m].
+    /// Centre \[m\].
     pub centre: [f64; 3],
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
-    /// RMS of the radial residuals `|p − c| − r` [m].
+    /// RMS of the radial residuals `|p − c| − r` \[m\].
     pub rms_residual: f64,
-    /// Largest |radial residual| [m].
+    /// Largest |radial residual| \[m\].
     pub max_residual: f64,
 }
 
@@ -180,7 +180,7 @@ pub fn fit_sphere(points: &[Vector3<f64>]) -> Option<SphereFit> {
     })
 }
 
-/// Writes samples as CSV: joint angles [rad], position [m], ZYX angles [rad].
+/// Writes samples as CSV: joint angles \[rad\], position \[m\], ZYX angles \[rad\].
 pub fn write_csv(path: &Path, samples: &[Sample]) -> anyhow::Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;

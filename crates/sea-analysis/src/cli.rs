@@ -2,6 +2,11 @@
 //! mount it as `exocosim analyse <frf|regress|plot|bench|figures>`; each `run_*` function
 //! is usable on its own.
 
+#![allow(
+    rustdoc::broken_intra_doc_links,
+    reason = "the doc comments here are clap help texts, where units read as [Hz], [s]"
+)]
+
 use crate::bench::{self, Actuator, LoadCase};
 use crate::frf::{Frf, Peak, welch_h1};
 use crate::plot::{self, Panel};

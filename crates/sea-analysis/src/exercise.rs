@@ -13,21 +13,21 @@ use anyhow::{Context, Result, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The return band after a release: |θ − θ_target| below this counts as "back" [rad].
+/// The return band after a release: |θ − θ_target| below this counts as "back" \[rad\].
 pub const RETURN_BAND: f64 = 1.0_f64 * std::f64::consts::PI / 180.0;
 
 /// Columns of one joint in a run's CSV.
 #[derive(Debug, Clone)]
 pub struct JointColumns {
-    /// The joint's reference without the patient: the IK target θ_ik [rad].
+    /// The joint's reference without the patient: the IK target θ_ik \[rad\].
     pub target: String,
-    /// The admittance's commanded position θ_ctrl [rad].
+    /// The admittance's commanded position θ_ctrl \[rad\].
     pub command: String,
-    /// The link angle [rad].
+    /// The link angle \[rad\].
     pub actual: String,
     /// The estimated user torque [N·m].
     pub user_torque: String,
-    /// The admittance displacement θ_dyn [rad].
+    /// The admittance displacement θ_dyn \[rad\].
     pub theta_dyn: String,
     /// The spring torque [N·m].
     pub spring_torque: String,
@@ -38,29 +38,29 @@ pub struct JointColumns {
 pub struct ExerciseColumns {
     /// Per joint.
     pub joints: Vec<JointColumns>,
-    /// End-effector position actually reached `[x, y, z]` [m].
+    /// End-effector position actually reached `[x, y, z]` \[m\].
     pub end_effector: [String; 3],
-    /// End-effector target `[x, y, z]` [m].
+    /// End-effector target `[x, y, z]` \[m\].
     pub end_effector_target: [String; 3],
-    /// Per joint: `(start of the push, end of the release)` [s].
+    /// Per joint: `(start of the push, end of the release)` \[s\].
     pub pushes: Vec<(f64, f64)>,
 }
 
 /// The summary of one joint.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSummary {
-    /// RMS of θ − θ_target before the first push (after `settle`) [rad].
+    /// RMS of θ − θ_target before the first push (after `settle`) \[rad\].
     pub rmse_before_push: f64,
-    /// Largest |θ − θ_target| from the push's start to its release's end [rad].
+    /// Largest |θ − θ_target| from the push's start to its release's end \[rad\].
     pub peak_deviation: f64,
     /// From the end of the release until |θ_dyn| stays below [`RETURN_BAND`] (up to the next
-    /// push or the end of the run) [s]; `None` if it does not come back.
+    /// push or the end of the run) \[s\]; `None` if it does not come back.
     pub return_time: Option<f64>,
     /// Largest |spring torque| over the run [N·m].
     pub peak_spring_torque: f64,
 }
 
-/// Summarises a run; `settle` skips the start-up transient [s].
+/// Summarises a run; `settle` skips the start-up transient \[s\].
 pub fn summarise(run: &RunTable, cols: &ExerciseColumns, settle: f64) -> Result<Vec<JointSummary>> {
     let t = run.time()?;
     if cols.pushes.len() != cols.joints.len() {

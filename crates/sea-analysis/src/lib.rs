@@ -4,7 +4,7 @@
 //! reproduces the analysis of thesis §3.1: the frequency response of Δθ/current and
 //! τ/current from a chirp run with its resonant peak ([`frf`], Figs 3.6–3.7), the linear
 //! model τ ~ 1 + Δθ of Tables 3.2–3.8 and the hysteresis of Fig. 3.11 ([`regress`]), and
-//! the figures ([`plot`]). [`bench`] runs the bench directly with `sea_physics` so the
+//! the figures ([`plot`]). \[`bench`\] runs the bench directly with `sea_physics` so the
 //! analysis does not depend on the co-simulation master; [`ssd`] writes the same
 //! experiments as SSP systems for the master; [`cli`] holds the `analyse …` subcommands.
 //!

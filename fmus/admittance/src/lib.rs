@@ -19,7 +19,7 @@
 //! set), `spring_stiffness_i` [N·m/rad] (default 988, the Spring FMU's SPT1P; set it to the
 //! Spring's `configured_stiffness`), `structure_compensation` (offset / gravity_model),
 //! tunable `structure_torque_offset_i` [N·m] (default 0), `chain` (stops and gravity model;
-//! default spherical), `tip_mass` [kg] (gravity model, default 3), `theta_dyn_limit` [rad]
+//! default spherical), `tip_mass` \[kg\] (gravity model, default 3), `theta_dyn_limit` \[rad\]
 //! (default 20°), `increments_per_revolution` (default 819200, EC45).
 
 use arm_dynamics::{ArmModel, ArmParams};

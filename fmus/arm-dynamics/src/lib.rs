@@ -16,11 +16,11 @@
 //! | `energy_balance` | output | J | stored + dissipated − input work (constant if exact) |
 //!
 //! Parameters: `chain` (case_study / test_bench / spherical; default spherical, 3-dof),
-//! `initial_q1..3` [rad] (default: mid-range), `initial_qd1..3` [rad/s],
-//! per body `mass_i` [kg], `com_x_i`, `com_y_i`, `com_z_i` [m] (body frame),
+//! `initial_q1..3` \[rad\] (default: mid-range), `initial_qd1..3` [rad/s],
+//! per body `mass_i` \[kg\], `com_x_i`, `com_y_i`, `com_z_i` \[m\] (body frame),
 //! `ixx_i`, `iyy_i`, `izz_i`, `ixy_i`, `ixz_i`, `iyz_i` [kg·m²] (about the centre of mass),
 //! `friction_i` [N·m·s/rad], `gravity_x/y/z` [m/s²] (base frame, default (0, 0, −9.80665)),
-//! `stop_stiffness` [N·m/rad], `stop_damping` [N·m·s/rad], `internal_step` [s].
+//! `stop_stiffness` [N·m/rad], `stop_damping` [N·m·s/rad], `internal_step` \[s\].
 //! On a 2-dof chain the third joint's inputs are ignored and its outputs are 0.
 
 use arm_dynamics::{Arm, ArmInputs, ArmModel, ArmParams};

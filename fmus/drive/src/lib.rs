@@ -23,8 +23,8 @@
 //! `target_source`, `structure` (cascaded / pid), and the overridable gains
 //! `position_kp` [1/s], `position_ki` [1/s²], `position_kd` [A·s/rad], `velocity_kp` [A·s/rad],
 //! `velocity_ki` [A/rad], `velocity_feedforward` [-], `acceleration_feedforward` [A·s²/rad],
-//! `current_limit` [A], `following_error_window` [rad], `increments_per_revolution`,
-//! `gear_ratio`, plus `lower_stop`, `upper_stop` [rad].
+//! `current_limit` \[A\], `following_error_window` \[rad\], `increments_per_revolution`,
+//! `gear_ratio`, plus `lower_stop`, `upper_stop` \[rad\].
 
 use exo_control::{DriveMotor, Epos4, Epos4Inputs, Epos4Outputs, Epos4Params, Structure};
 use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult, Variable};

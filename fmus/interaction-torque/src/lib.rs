@@ -8,8 +8,8 @@
 //! | `interaction_torque_1..3` | output | N·m | → `ArmDynamics.interaction_torque_i` (positive forward) |
 //! | `impulse_1..3` | output | N·m·s | ∫τ dt of each push (× gain) |
 //!
-//! Parameters per joint: `push_start_i` [s], `push_duration_i` [s], `push_torque_i` [N·m],
-//! `push_ramp_i` [s]; tunable `gain` [-] (default 1). Defaults: 5 N·m, 1 s, 0.2 s ramps, at
+//! Parameters per joint: `push_start_i` \[s\], `push_duration_i` \[s\], `push_torque_i` [N·m],
+//! `push_ramp_i` \[s\]; tunable `gain` [-] (default 1). Defaults: 5 N·m, 1 s, 0.2 s ramps, at
 //! 2 s / 4.5 s / 7 s on joints 1 / 2 / 3.
 
 use exo_control::PushRelease;

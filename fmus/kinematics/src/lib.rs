@@ -46,9 +46,9 @@ pub static CHAIN_SELECT: EnumType = EnumType {
 /// Output values, recomputed from the inputs by `update_outputs`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Outputs {
-    /// Position [m].
+    /// Position \[m\].
     pub p: [f64; 3],
-    /// ZYX roll φ (about z), pitch θ (about y), yaw ψ (about x) [rad].
+    /// ZYX roll φ (about z), pitch θ (about y), yaw ψ (about x) \[rad\].
     pub rpy: [f64; 3],
     /// End-effector y axis in the base frame (r12, r22, r32).
     pub y_axis: [f64; 3],

@@ -13,7 +13,7 @@
 //!
 //! Parameters: `path` (abduction / flexion / file; default abduction), `path_file` (String:
 //! absolute, or relative to the FMU's `resources/`), `interpolation` (linear / cubic; default
-//! cubic), `start_time` [s] (simulation time of the path's t = 0; default 0).
+//! cubic), `start_time` \[s\] (simulation time of the path's t = 0; default 0).
 //! Outputs are functions of time only (no inputs), so the FMU needs no ordering.
 
 use exo_control::{Interpolation, Path};

@@ -152,6 +152,10 @@ pub enum ClientStep {
     Send(Frame),
     /// Transfer complete (upload: the data; download: empty).
     Done(Vec<u8>),
+    /// An initiate response for another object: a late answer to an earlier request
+    /// (e.g. one that arrived after a loaded host's scheduling stall). Not ours; keep
+    /// waiting for the right one until the timeout.
+    Stale,
 }
 
 /// One SDO transfer in progress (client side).
@@ -243,7 +247,7 @@ impl SdoClient {
                         return Err(err(format!("unexpected command 0x{cs:02X} to an upload")));
                     }
                     if !mux_ok {
-                        return Err(err("response for another object".into()));
+                        return Ok(ClientStep::Stale);
                     }
                     if cs & 0x02 != 0 {
                         // Expedited; size indicated (s) or not (all 4 bytes).
@@ -287,7 +291,7 @@ impl SdoClient {
             } => {
                 if *sent == 0 && cs == 0x60 {
                     if !mux_ok {
-                        return Err(err("response for another object".into()));
+                        return Ok(ClientStep::Stale);
                     }
                     if !*segmented {
                         return Ok(ClientStep::Done(Vec::new()));
@@ -541,10 +545,24 @@ mod tests {
             f(0x601, [0x23, 0x06, 0x10, 0, 0x10, 0x27, 0, 0])
         );
         let (mut c, _) = SdoClient::upload(1, 0x1000, 0);
+        // A late answer to an earlier request (0x6061:00) is not this transfer's.
+        let stale = c
+            .on_response(&f(0x581, [0x4F, 0x61, 0x60, 0x00, 0x08, 0, 0, 0]))
+            .unwrap();
+        assert_eq!(stale, ClientStep::Stale);
         let r = c
             .on_response(&f(0x581, [0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00]))
             .unwrap();
         assert_eq!(r, ClientStep::Done(vec![0x92, 0x01, 0x02, 0x00]));
+        let (mut c, _) = SdoClient::download(1, 0x60C2, 1, &[1]);
+        let stale = c
+            .on_response(&f(0x581, [0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0]))
+            .unwrap();
+        assert_eq!(stale, ClientStep::Stale);
+        let done = c
+            .on_response(&f(0x581, [0x60, 0xC2, 0x60, 0x01, 0, 0, 0, 0]))
+            .unwrap();
+        assert_eq!(done, ClientStep::Done(Vec::new()));
         let (mut c, _) = SdoClient::download(1, 0x6041, 0, &[0, 0]);
         let e = c
             .on_response(&f(0x581, [0x80, 0x41, 0x60, 0x00, 0x02, 0x00, 0x01, 0x06]))
@@ -602,6 +620,7 @@ mod tests {
                 match c.on_response(&resp)? {
                     ClientStep::Send(n) => req = n,
                     ClientStep::Done(d) => return Ok(d),
+                    ClientStep::Stale => panic!("the server answered another object"),
                 }
             }
         };

@@ -292,7 +292,7 @@ pub struct WorkspaceArgs {
     /// Output directory (created).
     #[arg(long)]
     pub out_dir: PathBuf,
-    /// Grid step [deg]; default: the `bds` training step.
+    /// Grid step in degrees; default: the `bds` training step.
     #[arg(long)]
     pub step_deg: Option<f64>,
     /// Random samples instead of a grid.
@@ -301,7 +301,7 @@ pub struct WorkspaceArgs {
     /// Seed of the random samples.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Panel size of the PNG [px].
+    /// Panel size of the PNG in pixels.
     #[arg(long, default_value_t = 400)]
     pub panel: usize,
 }

@@ -4,7 +4,7 @@
 //! bookkeeping (save, restore, free, serialize, deserialize). The C calls themselves stay
 //! with each version, passed in as closures, because their signatures differ.
 
-use std::ffi::{c_int, c_void};
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
 
 use super::logging;
 use crate::instance::{FmuError, SavedState};
@@ -400,3 +400,215 @@ macro_rules! shared_instance_methods {
     };
 }
 pub(super) use shared_instance_methods;
+
+/// The instance name, the instantiation token (`token_name`: what the standard calls it)
+/// and the resource location passed to either standard's instantiate function, as C
+/// strings; a NUL byte in any of them is an error naming it.
+pub(super) fn instantiate_strings(
+    instance_name: &str,
+    (token_name, token): (&str, &str),
+    resources: String,
+) -> Result<[CString; 3], FmuError> {
+    let c_string = |text: &str, what: &str| {
+        CString::new(text).map_err(|_| FmuError::Other {
+            instance: instance_name.to_string(),
+            message: format!("{what} contains a NUL byte"),
+        })
+    };
+    Ok([
+        c_string(instance_name, "instance name")?,
+        c_string(token, token_name)?,
+        c_string(&resources, "resource path")?,
+    ])
+}
+
+/// A typed getter of either standard, called on one value per value reference: FMI 2.0's
+/// `(c, vr, nvr, values)` and FMI 3.0's `(instance, vr, nvr, values, nValues)` (scalars
+/// only, so `nValues = nvr`). The [`Guard`]'s value methods below are written once over it.
+pub(super) trait GetValues<C>: Copy {
+    /// # Safety
+    /// `instance` is a live instance of the FMU that exported `self`, and `out` holds
+    /// `vrs.len()` elements.
+    unsafe fn get(self, instance: *mut c_void, vrs: &[u32], out: *mut C) -> c_int;
+}
+
+/// A typed setter of either standard; see [`GetValues`].
+pub(super) trait SetValues<C>: Copy {
+    /// # Safety
+    /// `instance` is a live instance of the FMU that exported `self`, and `values` holds
+    /// `vrs.len()` elements.
+    unsafe fn set(self, instance: *mut c_void, vrs: &[u32], values: *const C) -> c_int;
+}
+
+impl<C> GetValues<C> for unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut C) -> c_int {
+    unsafe fn get(self, instance: *mut c_void, vrs: &[u32], out: *mut C) -> c_int {
+        // SAFETY: forwarded from the caller (live instance, `out` holds vrs.len() values).
+        unsafe { self(instance, vrs.as_ptr(), vrs.len(), out) }
+    }
+}
+
+impl<C> GetValues<C>
+    for unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut C, usize) -> c_int
+{
+    unsafe fn get(self, instance: *mut c_void, vrs: &[u32], out: *mut C) -> c_int {
+        // SAFETY: forwarded from the caller; scalars only, so nValues = nvr.
+        unsafe { self(instance, vrs.as_ptr(), vrs.len(), out, vrs.len()) }
+    }
+}
+
+impl<C> SetValues<C> for unsafe extern "C" fn(*mut c_void, *const u32, usize, *const C) -> c_int {
+    unsafe fn set(self, instance: *mut c_void, vrs: &[u32], values: *const C) -> c_int {
+        // SAFETY: forwarded from the caller (live instance, vrs.len() values).
+        unsafe { self(instance, vrs.as_ptr(), vrs.len(), values) }
+    }
+}
+
+impl<C> SetValues<C>
+    for unsafe extern "C" fn(*mut c_void, *const u32, usize, *const C, usize) -> c_int
+{
+    unsafe fn set(self, instance: *mut c_void, vrs: &[u32], values: *const C) -> c_int {
+        // SAFETY: forwarded from the caller; scalars only, so nValues = nvr.
+        unsafe { self(instance, vrs.as_ptr(), vrs.len(), values, vrs.len()) }
+    }
+}
+
+/// The typed getters and setters of both standards, given the function already resolved
+/// (by [`Guard::prepare_values`] or the FMI 3.0 per-type dispatch) and a live instance.
+/// Each checks the lengths itself, so its single C call is sound on its own.
+impl Guard {
+    /// Values whose C type is the carrier type: the FMU writes straight into `out`.
+    pub fn get_direct<C>(
+        &mut self,
+        function: &'static str,
+        f: impl GetValues<C>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        out: &mut [C],
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), out.len())?;
+        // SAFETY: live instance (caller); `out` holds vrs.len() elements (checked above).
+        let status = unsafe { f.get(instance, vrs, out.as_mut_ptr()) };
+        self.check(function, status)
+    }
+
+    /// Values whose C type is the carrier type, passed straight from `values`.
+    pub fn set_direct<C>(
+        &mut self,
+        function: &'static str,
+        f: impl SetValues<C>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        values: &[C],
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), values.len())?;
+        // SAFETY: live instance (caller); `values` holds vrs.len() elements (checked above).
+        let status = unsafe { f.set(instance, vrs, values.as_ptr()) };
+        self.check(function, status)
+    }
+
+    /// Values of another C type: read into `scratch`, then converted into `out` (only
+    /// after a successful call).
+    pub fn get_converted<C: Copy + Default, T>(
+        &mut self,
+        function: &'static str,
+        f: impl GetValues<C>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        (out, scratch): (&mut [T], &mut Vec<C>),
+        convert: impl Fn(C) -> T,
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), out.len())?;
+        scratch.clear();
+        scratch.resize(vrs.len(), C::default());
+        // SAFETY: live instance (caller); `scratch` holds vrs.len() elements.
+        let status = unsafe { f.get(instance, vrs, scratch.as_mut_ptr()) };
+        self.check(function, status)?;
+        for (o, v) in out.iter_mut().zip(scratch.iter()) {
+            *o = convert(*v);
+        }
+        Ok(())
+    }
+
+    /// Values of another C type: converted into `scratch` first; a value `convert` cannot
+    /// represent (`None`) fails the call naming it, the value reference and `c_type`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn set_converted<C, T: Copy + std::fmt::Display>(
+        &mut self,
+        function: &'static str,
+        f: impl SetValues<C>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        (values, scratch): (&[T], &mut Vec<C>),
+        c_type: &str,
+        convert: impl Fn(T) -> Option<C>,
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), values.len())?;
+        scratch.clear();
+        scratch.reserve(vrs.len());
+        for (vr, v) in vrs.iter().zip(values) {
+            match convert(*v) {
+                Some(c) => scratch.push(c),
+                None => {
+                    return Err(self.other(format!(
+                        "{function}: value {v} for value reference {vr} does not fit {c_type}"
+                    )));
+                }
+            }
+        }
+        // SAFETY: live instance (caller); `scratch` holds vrs.len() elements.
+        let status = unsafe { f.set(instance, vrs, scratch.as_ptr()) };
+        self.check(function, status)
+    }
+
+    /// Strings: passed as NUL-terminated copies that outlive the call.
+    pub fn set_strings(
+        &mut self,
+        function: &'static str,
+        f: impl SetValues<*const c_char>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        values: &[String],
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), values.len())?;
+        let owned: Vec<CString> = values
+            .iter()
+            .map(|v| CString::new(v.as_str()))
+            .collect::<Result<_, _>>()
+            .map_err(|_| self.other(format!("{function}: a value contains a NUL byte")))?;
+        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: live instance (caller); `ptrs` holds vrs.len() pointers to strings that
+        // live until after the call.
+        let status = unsafe { f.set(instance, vrs, ptrs.as_ptr()) };
+        self.check(function, status)
+    }
+
+    /// Strings: the FMU's pointers (in `scratch`) are copied at once, since the FMU owns
+    /// them only until the next call into it; a null pointer reads as "".
+    pub fn get_strings(
+        &mut self,
+        function: &'static str,
+        f: impl GetValues<*const c_char>,
+        instance: *mut c_void,
+        vrs: &[u32],
+        (out, scratch): (&mut [String], &mut Vec<*const c_char>),
+    ) -> Result<(), FmuError> {
+        super::check_len(&self.name, function, vrs.len(), out.len())?;
+        scratch.clear();
+        scratch.resize(vrs.len(), std::ptr::null());
+        // SAFETY: live instance (caller); `scratch` holds vrs.len() elements.
+        let status = unsafe { f.get(instance, vrs, scratch.as_mut_ptr()) };
+        let result = self.check(function, status);
+        if result.is_ok() {
+            for (o, p) in out.iter_mut().zip(scratch.iter()) {
+                o.clear();
+                if !p.is_null() {
+                    // SAFETY: the FMU returned a NUL-terminated string, valid until the
+                    // next call into this instance.
+                    o.push_str(&unsafe { CStr::from_ptr(*p) }.to_string_lossy());
+                }
+            }
+        }
+        scratch.clear();
+        result
+    }
+}

@@ -1,11 +1,12 @@
 //! FMI 2.0 Co-Simulation: the C API (types declared from the standard's text) and
 //! [`Fmi2Instance`].
 
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ffi::{CString, c_char, c_int, c_void};
 use std::path::Path;
 
 use super::common::{
-    DISCARD, FMI2_STATE, Guard, OK, StateFns, WARNING, opt, req, shared_instance_methods,
+    DISCARD, FMI2_STATE, Guard, OK, StateFns, WARNING, instantiate_strings, opt, req,
+    shared_instance_methods,
 };
 use super::logging::{self, Fmi2LogEnv, LogContext};
 use super::{Claim, ImportError};
@@ -150,17 +151,10 @@ impl Fmi2Instance {
         instance_name: &str,
         logging_on: bool,
     ) -> Result<Fmi2Instance, FmuError> {
-        let other = |message: String| FmuError::Other {
-            instance: instance_name.to_string(),
-            message,
-        };
         let md = fmu.model_description();
-        let c_name = CString::new(instance_name)
-            .map_err(|_| other("instance name contains a NUL byte".into()))?;
-        let c_guid = CString::new(md.instantiation_token.as_str())
-            .map_err(|_| other("guid contains a NUL byte".into()))?;
-        let c_resources = CString::new(super::file_uri(&fmu.resources_dir()))
-            .map_err(|_| other("resource path contains a NUL byte".into()))?;
+        let token = ("guid", md.instantiation_token.as_str());
+        let resources = super::file_uri(&fmu.resources_dir());
+        let [c_name, c_guid, c_resources] = instantiate_strings(instance_name, token, resources)?;
         let env = Box::into_raw(Box::new(Env {
             log: Fmi2LogEnv {
                 forward: logging::fmi2_forward,
@@ -247,9 +241,7 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.set_real, vrs.len(), values.len())?;
-        // SAFETY: both buffers hold vrs.len() elements (checked above).
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
-        self.guard.check(F, s)
+        self.guard.set_direct(F, f, self.component, vrs, values)
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
@@ -257,9 +249,7 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.get_real, vrs.len(), values.len())?;
-        // SAFETY: both buffers hold vrs.len() elements (checked above).
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        self.guard.check(F, s)
+        self.guard.get_direct(F, f, self.component, vrs, values)
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {
@@ -267,23 +257,11 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.set_integer, vrs.len(), values.len())?;
-        let mut buf = std::mem::take(&mut self.ints);
-        buf.clear();
-        for (vr, v) in vrs.iter().zip(values) {
-            match c_int::try_from(*v) {
-                Ok(x) => buf.push(x),
-                Err(_) => {
-                    self.ints = buf;
-                    return Err(self.guard.other(format!(
-                        "{F}: value {v} for value reference {vr} does not fit fmi2Integer (32 bits)"
-                    )));
-                }
-            }
-        }
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_ptr()) };
-        self.ints = buf;
-        self.guard.check(F, s)
+        let (values, c_type) = ((values, &mut self.ints), "fmi2Integer (32 bits)");
+        self.guard
+            .set_converted(F, f, self.component, vrs, values, c_type, |v| {
+                c_int::try_from(v).ok()
+            })
     }
 
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i64]) -> Result<(), FmuError> {
@@ -291,16 +269,9 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.get_integer, vrs.len(), values.len())?;
-        let mut buf = std::mem::take(&mut self.ints);
-        buf.clear();
-        buf.resize(vrs.len(), 0);
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()) };
-        for (out, v) in values.iter_mut().zip(&buf) {
-            *out = i64::from(*v);
-        }
-        self.ints = buf;
-        self.guard.check(F, s)
+        let out = (values, &mut self.ints);
+        self.guard
+            .get_converted(F, f, self.component, vrs, out, i64::from)
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
@@ -308,13 +279,11 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.set_boolean, vrs.len(), values.len())?;
-        let mut buf = std::mem::take(&mut self.ints);
-        buf.clear();
-        buf.extend(values.iter().map(|b| Boolean::from(*b)));
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_ptr()) };
-        self.ints = buf;
-        self.guard.check(F, s)
+        let (values, c_type) = ((values, &mut self.ints), "fmi2Boolean");
+        self.guard
+            .set_converted(F, f, self.component, vrs, values, c_type, |b| {
+                Some(Boolean::from(b))
+            })
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
@@ -322,16 +291,9 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.get_boolean, vrs.len(), values.len())?;
-        let mut buf = std::mem::take(&mut self.ints);
-        buf.clear();
-        buf.resize(vrs.len(), 0);
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()) };
-        for (out, v) in values.iter_mut().zip(&buf) {
-            *out = *v != 0;
-        }
-        self.ints = buf;
-        self.guard.check(F, s)
+        let out = (values, &mut self.ints);
+        self.guard
+            .get_converted(F, f, self.component, vrs, out, |b: Boolean| b != 0)
     }
 
     fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), FmuError> {
@@ -339,18 +301,7 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.set_string, vrs.len(), values.len())?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| CString::new(v.as_str()))
-            .collect::<Result<_, _>>()
-            .map_err(|_| {
-                self.guard
-                    .other(format!("{F}: a value contains a NUL byte"))
-            })?;
-        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
-        self.guard.check(F, s)
+        self.guard.set_strings(F, f, self.component, vrs, values)
     }
 
     fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> Result<(), FmuError> {
@@ -358,26 +309,8 @@ impl CoSimInstance for Fmi2Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.get_string, vrs.len(), values.len())?;
-        let mut buf = std::mem::take(&mut self.strs);
-        buf.clear();
-        buf.resize(vrs.len(), std::ptr::null());
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), buf.as_mut_ptr()) };
-        let result = self.guard.check(F, s);
-        if result.is_ok() {
-            // The FMU owns these strings only until the next call into it: copy them now.
-            for (out, p) in values.iter_mut().zip(&buf) {
-                out.clear();
-                if !p.is_null() {
-                    // SAFETY: the FMU returned a NUL-terminated string, valid until the
-                    // next call into this instance.
-                    out.push_str(&unsafe { CStr::from_ptr(*p) }.to_string_lossy());
-                }
-            }
-        }
-        buf.clear();
-        self.strs = buf;
-        result
+        let out = (values, &mut self.strs);
+        self.guard.get_strings(F, f, self.component, vrs, out)
     }
 
     fn enter_initialization_mode(

@@ -2,10 +2,12 @@
 //! [`Fmi3Instance`].
 
 use std::collections::HashMap;
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ffi::{CString, c_char, c_int, c_void};
 use std::path::Path;
 
-use super::common::{DISCARD, FMI3_STATE, Guard, StateFns, opt, req, shared_instance_methods};
+use super::common::{
+    DISCARD, FMI3_STATE, Guard, StateFns, instantiate_strings, opt, req, shared_instance_methods,
+};
 use super::logging::{self, LogContext};
 use super::{Claim, ImportError, check_len};
 use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
@@ -176,58 +178,43 @@ unsafe impl Send for Fmi3Instance {}
 type GetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &mut [T]) -> Result<(), FmuError>;
 type SetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &[T]) -> Result<(), FmuError>;
 
+/// The FMI 3.0 function in `Api` field `$field`, or the missing-function error.
+macro_rules! resolve {
+    ($self:ident, $field:ident, $name:literal) => {
+        $self.api.$field.ok_or_else(|| $self.guard.missing($name))?
+    };
+}
+
 /// Call one typed FMI 3.0 getter and convert the values to the trait's carrier type.
 macro_rules! get_typed {
     ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $out:expr, $conv:expr) => {{
-        let f = $self.api.$field.ok_or_else(|| $self.guard.missing($name))?;
-        let vrs: &[u32] = $vrs;
-        let mut buf: Vec<$cty> = vec![<$cty>::default(); vrs.len()];
-        // SAFETY: both buffers hold vrs.len() elements; scalars only, so nValues = nvr.
-        let s = unsafe {
-            f(
-                $self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                buf.as_mut_ptr(),
-                vrs.len(),
-            )
-        };
-        $self.guard.check($name, s)?;
-        for (o, v) in $out.iter_mut().zip(buf) {
-            *o = $conv(v);
-        }
-        Ok(())
+        let f = resolve!($self, $field, $name);
+        let out = ($out, &mut Vec::<$cty>::new());
+        $self
+            .guard
+            .get_converted($name, f, $self.instance, $vrs, out, $conv)
     }};
 }
 
 /// Call one typed FMI 3.0 setter after converting (range-checked) from the carrier type.
 macro_rules! set_typed {
     ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $vals:expr) => {{
-        let f = $self.api.$field.ok_or_else(|| $self.guard.missing($name))?;
-        let vrs: &[u32] = $vrs;
-        let mut buf: Vec<$cty> = Vec::with_capacity(vrs.len());
-        for (vr, v) in vrs.iter().zip($vals.iter()) {
-            buf.push(<$cty>::try_from(*v).map_err(|_| {
-                $self.guard.other(format!(
-                    "{}: value {} for value reference {} does not fit {}",
-                    $name,
-                    v,
-                    vr,
-                    stringify!($cty)
-                ))
-            })?);
-        }
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe {
-            f(
-                $self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                buf.as_ptr(),
-                vrs.len(),
-            )
-        };
-        $self.guard.check($name, s)
+        let f = resolve!($self, $field, $name);
+        let vals = ($vals, &mut Vec::<$cty>::new());
+        let c_type = stringify!($cty);
+        $self
+            .guard
+            .set_converted($name, f, $self.instance, $vrs, vals, c_type, |v| {
+                <$cty>::try_from(v).ok()
+            })
+    }};
+}
+
+/// Call an FMI 3.0 getter or setter whose C type is the carrier type.
+macro_rules! direct {
+    ($method:ident, $self:ident, $field:ident, $name:literal, $vrs:expr, $vals:expr) => {{
+        let f = resolve!($self, $field, $name);
+        $self.guard.$method($name, f, $self.instance, $vrs, $vals)
     }};
 }
 
@@ -238,23 +225,15 @@ impl Fmi3Instance {
         instance_name: &str,
         logging_on: bool,
     ) -> Result<Fmi3Instance, FmuError> {
-        let other = |message: String| FmuError::Other {
-            instance: instance_name.to_string(),
-            message,
-        };
         let md = fmu.model_description();
-        let c_name = CString::new(instance_name)
-            .map_err(|_| other("instance name contains a NUL byte".into()))?;
-        let c_token = CString::new(md.instantiation_token.as_str())
-            .map_err(|_| other("instantiationToken contains a NUL byte".into()))?;
         // FMI 3.0: absolute path of the resources directory, with a trailing separator.
         let mut resources = std::path::absolute(fmu.resources_dir())
             .unwrap_or_else(|_| fmu.resources_dir())
             .to_string_lossy()
             .into_owned();
         resources.push(std::path::MAIN_SEPARATOR);
-        let c_resources = CString::new(resources)
-            .map_err(|_| other("resource path contains a NUL byte".into()))?;
+        let token = ("instantiationToken", md.instantiation_token.as_str());
+        let [c_name, c_token, c_resources] = instantiate_strings(instance_name, token, resources)?;
         let types = md
             .variables
             .iter()
@@ -378,21 +357,7 @@ impl Fmi3Instance {
     ) -> Result<(), FmuError> {
         match ty {
             DeclaredType::Float64 => {
-                let f = self
-                    .api
-                    .get_float64
-                    .ok_or_else(|| self.guard.missing("fmi3GetFloat64"))?;
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        out.as_mut_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3GetFloat64", s)
+                direct!(get_direct, self, get_float64, "fmi3GetFloat64", vrs, out)
             }
             _ => get_typed!(
                 self,
@@ -414,39 +379,21 @@ impl Fmi3Instance {
     ) -> Result<(), FmuError> {
         match ty {
             DeclaredType::Float64 => {
-                let f = self
-                    .api
-                    .set_float64
-                    .ok_or_else(|| self.guard.missing("fmi3SetFloat64"))?;
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        vals.as_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3SetFloat64", s)
+                direct!(set_direct, self, set_float64, "fmi3SetFloat64", vrs, vals)
             }
             _ => {
-                let f = self
-                    .api
-                    .set_float32
-                    .ok_or_else(|| self.guard.missing("fmi3SetFloat32"))?;
-                let buf: Vec<f32> = vals.iter().map(|v| *v as f32).collect();
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        buf.as_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3SetFloat32", s)
+                let f = resolve!(self, set_float32, "fmi3SetFloat32");
+                let vals = (vals, &mut Vec::<f32>::new());
+                // f32 has no range check: rounding to the nearest f32 is what a Float32 is.
+                self.guard.set_converted(
+                    "fmi3SetFloat32",
+                    f,
+                    self.instance,
+                    vrs,
+                    vals,
+                    "f32",
+                    |v| Some(v as f32),
+                )
             }
         }
     }
@@ -460,21 +407,7 @@ impl Fmi3Instance {
         use DeclaredType as T;
         match ty {
             T::Int64 | T::Enumeration => {
-                let f = self
-                    .api
-                    .get_int64
-                    .ok_or_else(|| self.guard.missing("fmi3GetInt64"))?;
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        out.as_mut_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3GetInt64", s)
+                direct!(get_direct, self, get_int64, "fmi3GetInt64", vrs, out)
             }
             T::Int8 => get_typed!(self, get_int8, "fmi3GetInt8", i8, vrs, out, i64::from),
             T::UInt8 => get_typed!(self, get_uint8, "fmi3GetUInt8", u8, vrs, out, i64::from),
@@ -504,21 +437,7 @@ impl Fmi3Instance {
         use DeclaredType as T;
         match ty {
             T::Int64 | T::Enumeration => {
-                let f = self
-                    .api
-                    .set_int64
-                    .ok_or_else(|| self.guard.missing("fmi3SetInt64"))?;
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        vals.as_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3SetInt64", s)
+                direct!(set_direct, self, set_int64, "fmi3SetInt64", vrs, vals)
             }
             T::Int8 => set_typed!(self, set_int8, "fmi3SetInt8", i8, vrs, vals),
             T::UInt8 => set_typed!(self, set_uint8, "fmi3SetUInt8", u8, vrs, vals),
@@ -526,23 +445,14 @@ impl Fmi3Instance {
             T::UInt16 => set_typed!(self, set_uint16, "fmi3SetUInt16", u16, vrs, vals),
             T::Int32 => set_typed!(self, set_int32, "fmi3SetInt32", i32, vrs, vals),
             T::UInt32 => set_typed!(self, set_uint32, "fmi3SetUInt32", u32, vrs, vals),
+            // Bit pattern, the inverse of the getter's.
             _ => {
-                let f = self
-                    .api
-                    .set_uint64
-                    .ok_or_else(|| self.guard.missing("fmi3SetUInt64"))?;
-                let buf: Vec<u64> = vals.iter().map(|v| *v as u64).collect();
-                // SAFETY: both buffers hold vrs.len() elements.
-                let s = unsafe {
-                    f(
-                        self.instance,
-                        vrs.as_ptr(),
-                        vrs.len(),
-                        buf.as_ptr(),
-                        vrs.len(),
-                    )
-                };
-                self.guard.check("fmi3SetUInt64", s)
+                let f = resolve!(self, set_uint64, "fmi3SetUInt64");
+                let vals = (vals, &mut Vec::<u64>::new());
+                self.guard
+                    .set_converted("fmi3SetUInt64", f, self.instance, vrs, vals, "u64", |v| {
+                        Some(v as u64)
+                    })
             }
         }
     }
@@ -718,26 +628,7 @@ impl CoSimInstance for Fmi3Instance {
             .guard
             .prepare_values(F, self.api.set_string, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::String, F)?;
-        let owned: Vec<CString> = values
-            .iter()
-            .map(|v| CString::new(v.as_str()))
-            .collect::<Result<_, _>>()
-            .map_err(|_| {
-                self.guard
-                    .other(format!("{F}: a value contains a NUL byte"))
-            })?;
-        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
-        let s = unsafe {
-            f(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                ptrs.as_ptr(),
-                vrs.len(),
-            )
-        };
-        self.guard.check(F, s)
+        self.guard.set_strings(F, f, self.instance, vrs, values)
     }
 
     fn get_string(&mut self, vrs: &[u32], values: &mut [String]) -> Result<(), FmuError> {
@@ -746,26 +637,8 @@ impl CoSimInstance for Fmi3Instance {
             .guard
             .prepare_values(F, self.api.get_string, vrs.len(), values.len())?;
         self.check_kind(vrs, DeclaredType::String, F)?;
-        let mut ptrs: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: both buffers hold vrs.len() elements.
-        let s = unsafe {
-            f(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                ptrs.as_mut_ptr(),
-                vrs.len(),
-            )
-        };
-        self.guard.check(F, s)?;
-        for (o, p) in values.iter_mut().zip(ptrs) {
-            o.clear();
-            if !p.is_null() {
-                // SAFETY: NUL-terminated, valid until the next call into the instance.
-                o.push_str(&unsafe { CStr::from_ptr(p) }.to_string_lossy());
-            }
-        }
-        Ok(())
+        let out = (values, &mut Vec::new());
+        self.guard.get_strings(F, f, self.instance, vrs, out)
     }
 
     fn set_binary(&mut self, vrs: &[u32], values: &[Vec<u8>]) -> Result<(), FmuError> {

@@ -162,6 +162,52 @@ impl<'a, 'input> Parser<'a, 'input> {
 
     fn model_description(&self) -> Result<ModelDescription, ImportError> {
         let root = self.doc.root_element();
+        let mut md = self.root_attributes(root)?;
+        let mut type_defs: HashMap<String, TypeDef> = HashMap::new();
+        let mut model_variables = None;
+        let mut model_structure = None;
+        for child in root.children().filter(Node::is_element) {
+            match child.tag_name().name() {
+                "CoSimulation" => md.co_simulation = Some(self.co_simulation(child)?),
+                "DefaultExperiment" => {
+                    md.default_experiment = Some(self.default_experiment(child)?)
+                }
+                "UnitDefinitions" => {
+                    for unit in children_named(child, "Unit") {
+                        md.unit_definitions.push(self.unit(unit)?);
+                    }
+                }
+                "TypeDefinitions" => self.type_definitions(child, &mut type_defs)?,
+                "LogCategories" => {
+                    for cat in children_named(child, "Category") {
+                        if let Some(name) = cat.attribute("name") {
+                            md.log_categories.push(name.to_string());
+                        }
+                    }
+                }
+                "ModelVariables" => model_variables = Some(child),
+                "ModelStructure" => model_structure = Some(child),
+                _ => {}
+            }
+        }
+
+        let (index_to_vr, skipped_vrs) = match model_variables {
+            Some(mv) => self.model_variables(mv, &type_defs, &mut md)?,
+            None => (Vec::new(), std::collections::HashSet::new()),
+        };
+        self.check_value_references(&md)?;
+        self.check_names_and_units(&md)?;
+
+        if let Some(ms) = model_structure {
+            self.model_structure(ms, &mut md, &index_to_vr, &skipped_vrs)?;
+        }
+        Ok(md)
+    }
+
+    /// The description with only `<fmiModelDescription>`'s own attributes filled in. The
+    /// FMI version is decided here, first, because it picks the name of the token attribute
+    /// and, later, how every variable and the model structure are read.
+    fn root_attributes(&self, root: Node) -> Result<ModelDescription, ImportError> {
         if root.tag_name().name() != "fmiModelDescription" {
             return Err(self.err(
                 root,
@@ -202,7 +248,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             })?
             .to_string();
 
-        let mut md = ModelDescription {
+        Ok(ModelDescription {
             fmi_version,
             model_name,
             instantiation_token,
@@ -215,83 +261,64 @@ impl<'a, 'input> Parser<'a, 'input> {
             variables: Vec::new(),
             outputs: Vec::new(),
             initial_unknowns: Vec::new(),
-        };
+        })
+    }
 
-        let mut type_defs: HashMap<String, TypeDef> = HashMap::new();
-        let mut model_variables = None;
-        let mut model_structure = None;
-        for child in root.children().filter(Node::is_element) {
-            match child.tag_name().name() {
-                "CoSimulation" => md.co_simulation = Some(self.co_simulation(child)?),
-                "DefaultExperiment" => {
-                    let finite = |attr: &str| -> Result<Option<f64>, ImportError> {
-                        match self.f64_attr(child, attr)? {
-                            Some(x) if !x.is_finite() => Err(self.err(
-                                child,
-                                format!("<DefaultExperiment {attr}=\"{x}\">: times must be finite"),
-                            )),
-                            x => Ok(x),
-                        }
-                    };
-                    md.default_experiment = Some(DefaultExperiment {
-                        start_time: finite("startTime")?,
-                        stop_time: finite("stopTime")?,
-                        tolerance: finite("tolerance")?,
-                        step_size: finite("stepSize")?,
-                    })
-                }
-                "UnitDefinitions" => {
-                    for unit in children_named(child, "Unit") {
-                        md.unit_definitions.push(self.unit(unit)?);
-                    }
-                }
-                "TypeDefinitions" => self.type_definitions(child, &mut type_defs)?,
-                "LogCategories" => {
-                    for cat in children_named(child, "Category") {
-                        if let Some(name) = cat.attribute("name") {
-                            md.log_categories.push(name.to_string());
-                        }
-                    }
-                }
-                "ModelVariables" => model_variables = Some(child),
-                "ModelStructure" => model_structure = Some(child),
-                _ => {}
+    /// `<DefaultExperiment>`: every time present must be finite, because the master uses
+    /// them as the run's defaults.
+    fn default_experiment(&self, node: Node) -> Result<DefaultExperiment, ImportError> {
+        let finite = |attr: &str| -> Result<Option<f64>, ImportError> {
+            match self.f64_attr(node, attr)? {
+                Some(x) if !x.is_finite() => Err(self.err(
+                    node,
+                    format!("<DefaultExperiment {attr}=\"{x}\">: times must be finite"),
+                )),
+                x => Ok(x),
             }
-        }
+        };
+        Ok(DefaultExperiment {
+            start_time: finite("startTime")?,
+            stop_time: finite("stopTime")?,
+            tolerance: finite("tolerance")?,
+            step_size: finite("stepSize")?,
+        })
+    }
 
-        // FMI 2.0 <ModelStructure> refers to variables by 1-based index in <ModelVariables>.
+    /// Reads `<ModelVariables>` into `md.variables`. Returns what `<ModelStructure>` needs
+    /// to resolve its references: FMI 2.0 refers to variables by 1-based index in
+    /// `<ModelVariables>` (index → value reference, `None` where the variable was skipped),
+    /// and the value references of skipped variables, whose entries are dropped rather
+    /// than refused.
+    fn model_variables(
+        &self,
+        mv: Node,
+        type_defs: &HashMap<String, TypeDef>,
+        md: &mut ModelDescription,
+    ) -> Result<(Vec<Option<u32>>, std::collections::HashSet<u32>), ImportError> {
         let mut index_to_vr: Vec<Option<u32>> = Vec::new();
         let mut skipped_vrs: std::collections::HashSet<u32> = std::collections::HashSet::new();
-        if let Some(mv) = model_variables {
-            for node in mv.children().filter(Node::is_element) {
-                let parsed = match fmi_version {
-                    FmiVersion::Fmi2 => {
-                        if node.tag_name().name() != "ScalarVariable" {
-                            continue;
-                        }
-                        self.fmi2_variable(node, &type_defs)?
+        for node in mv.children().filter(Node::is_element) {
+            let parsed = match md.fmi_version {
+                FmiVersion::Fmi2 => {
+                    if node.tag_name().name() != "ScalarVariable" {
+                        continue;
                     }
-                    FmiVersion::Fmi3 => self.fmi3_variable(node, &type_defs)?,
-                };
-                index_to_vr.push(parsed.as_ref().map(|v| v.value_reference));
-                match parsed {
-                    Some(v) => md.variables.push(v),
-                    // Arrays and unknown variable kinds are skipped; ModelStructure entries
-                    // that name them are dropped rather than refused.
-                    None => skipped_vrs.extend(
-                        node.attribute("valueReference")
-                            .and_then(|t| t.trim().parse::<u32>().ok()),
-                    ),
+                    self.fmi2_variable(node, type_defs)?
                 }
+                FmiVersion::Fmi3 => self.fmi3_variable(node, type_defs)?,
+            };
+            index_to_vr.push(parsed.as_ref().map(|v| v.value_reference));
+            match parsed {
+                Some(v) => md.variables.push(v),
+                // Arrays and unknown variable kinds are skipped; ModelStructure entries
+                // that name them are dropped rather than refused.
+                None => skipped_vrs.extend(
+                    node.attribute("valueReference")
+                        .and_then(|t| t.trim().parse::<u32>().ok()),
+                ),
             }
         }
-        self.check_value_references(&md)?;
-        self.check_names_and_units(&md)?;
-
-        if let Some(ms) = model_structure {
-            self.model_structure(ms, &mut md, &index_to_vr, &skipped_vrs)?;
-        }
-        Ok(md)
+        Ok((index_to_vr, skipped_vrs))
     }
 
     fn co_simulation(&self, node: Node) -> Result<CoSimulationCapabilities, ImportError> {

@@ -431,6 +431,160 @@ fn quat_json(q: [f64; 4]) -> Json {
     json!({"x": q[0], "y": q[1], "z": q[2], "w": q[3]})
 }
 
+/// The frame tree and its scene entities, in spec order. Kept apart from [`View::new`]
+/// because the tree is the one part that needs cross-frame checks (unique names, parents
+/// defined before their children).
+fn frames(spec: &ViewSpec, layout: &Layout) -> Result<(Vec<Frame>, Vec<Json>), String> {
+    let mut frames = Vec::new();
+    let mut known: Vec<&str> = vec![spec.root.as_str()];
+    let mut scene_entities = Vec::new();
+    for f in &spec.frames {
+        let what = format!("frame '{}'", f.name);
+        if known.contains(&f.name.as_str()) {
+            return Err(format!("{what}: defined twice (or the same as the root)"));
+        }
+        let parent = f.parent.clone().unwrap_or_else(|| spec.root.clone());
+        if !known.contains(&parent.as_str()) {
+            return Err(format!(
+                "{what}: parent '{parent}' is not the root or an earlier frame"
+            ));
+        }
+        let parts = frame_parts(f, layout, &what)?;
+        if let Some(s) = &f.shape {
+            scene_entities.push(shape_entity(&f.name, s, &what)?);
+        }
+        frames.push(Frame {
+            name: f.name.clone(),
+            parent,
+            parts,
+        });
+        known.push(&f.name);
+    }
+    Ok((frames, scene_entities))
+}
+
+/// A frame's transform pieces in the order they compose (translation, rpy, DH, modified
+/// DH, revolute), each bound to its row columns so a row is turned into a pose without
+/// name look-ups.
+fn frame_parts(f: &FrameSpec, layout: &Layout, what: &str) -> Result<Vec<Part>, String> {
+    let mut parts = Vec::new();
+    if let Some(t) = &f.translation {
+        parts.push(Part::Translation([
+            source(layout, what, &t[0])?,
+            source(layout, what, &t[1])?,
+            source(layout, what, &t[2])?,
+        ]));
+    }
+    if let Some(r) = &f.rpy {
+        parts.push(Part::Rpy([
+            source(layout, what, &r[0])?,
+            source(layout, what, &r[1])?,
+            source(layout, what, &r[2])?,
+        ]));
+    }
+    for (dh, modified) in [(&f.dh, false), (&f.mdh, true)] {
+        if let Some(dh) = dh {
+            let (a, alpha, d, theta) = (
+                source(layout, what, &dh.a)?,
+                source(layout, what, &dh.alpha)?,
+                source(layout, what, &dh.d)?,
+                source(layout, what, &dh.theta)?,
+            );
+            parts.push(if modified {
+                Part::Mdh { a, alpha, d, theta }
+            } else {
+                Part::Dh { a, alpha, d, theta }
+            });
+        }
+    }
+    if let Some(r) = &f.revolute {
+        let n = (r.axis.iter().map(|a| a * a).sum::<f64>()).sqrt();
+        if !(n > 0.0 && n.is_finite() && r.offset.is_finite()) {
+            return Err(format!("{what}: revolute axis must be a non-zero vector"));
+        }
+        parts.push(Part::Revolute {
+            axis: r.axis.map(|a| a / n),
+            angle: source(layout, what, &r.angle)?,
+            offset: r.offset,
+        });
+    }
+    Ok(parts)
+}
+
+/// The `foxglove.SceneEntity` drawing a frame's shape. It is built once here because it
+/// never changes: it is locked to its frame, so only the frame transforms move it.
+fn shape_entity(frame: &str, s: &ShapeSpec, what: &str) -> Result<Json, String> {
+    if s.size.iter().any(|x| !(*x > 0.0 && x.is_finite())) {
+        return Err(format!("{what}: shape size must be positive"));
+    }
+    let pose = json!({
+        "position": vec3_json(s.position),
+        "orientation": quat_json(Transform::rpy(s.rpy[0], s.rpy[1], s.rpy[2]).rotation),
+    });
+    let color = json!({"r": s.color[0], "g": s.color[1], "b": s.color[2], "a": s.color[3]});
+    let size = vec3_json(s.size);
+    let mut entity = json!({
+        "frame_id": frame,
+        "id": frame,
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": true,
+        "metadata": [],
+        "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
+        "lines": [], "triangles": [], "texts": [], "models": [],
+    });
+    let (key, primitive) = match s.kind {
+        ShapeKind::Cylinder => (
+            "cylinders",
+            json!({"pose": pose, "size": size, "bottom_scale": 1.0, "top_scale": 1.0, "color": color}),
+        ),
+        ShapeKind::Cube => ("cubes", json!({"pose": pose, "size": size, "color": color})),
+        ShapeKind::Sphere => (
+            "spheres",
+            json!({"pose": pose, "size": size, "color": color}),
+        ),
+    };
+    entity[key] = json!([primitive]);
+    Ok(entity)
+}
+
+/// One `sensor_msgs/JointState` topic with each joint's position (required) and velocity
+/// and effort (optional) resolved to row columns.
+fn joint_states(js: &JointStatesSpec, layout: &Layout) -> Result<JointStates, String> {
+    let what = format!("joint_states '{}'", js.topic);
+    let opt = |v: &Option<String>| -> Result<Option<usize>, String> {
+        v.as_deref().map(|n| column(layout, &what, n)).transpose()
+    };
+    let mut j = JointStates {
+        topic: js.topic.clone(),
+        names: Vec::new(),
+        position: Vec::new(),
+        velocity: Vec::new(),
+        effort: Vec::new(),
+    };
+    for joint in &js.joints {
+        j.names.push(joint.name.clone());
+        j.position.push(column(layout, &what, &joint.position)?);
+        j.velocity.push(opt(&joint.velocity)?);
+        j.effort.push(opt(&joint.effort)?);
+    }
+    Ok(j)
+}
+
+/// One plain-signals topic; each field's JSON key is serialized once here so writing a
+/// row is only number formatting.
+fn signals(s: &SignalsSpec, layout: &Layout) -> Result<Signals, String> {
+    let what = format!("signals '{}'", s.topic);
+    let mut fields = Vec::new();
+    for (name, var) in &s.fields {
+        let key = serde_json::to_string(name).expect("strings serialize");
+        fields.push((format!(",{key}:"), column(layout, &what, var)?));
+    }
+    Ok(Signals {
+        topic: s.topic.clone(),
+        fields,
+    })
+}
+
 impl View {
     /// Checks the spec against the recorded variables; errors name the frame/joint/field.
     pub fn new(spec: &ViewSpec, layout: &Layout) -> Result<View, String> {
@@ -440,138 +594,17 @@ impl View {
                 spec.scene_period
             ));
         }
-        let mut frames = Vec::new();
-        let mut known: Vec<&str> = vec![spec.root.as_str()];
-        let mut scene_entities = Vec::new();
-        for f in &spec.frames {
-            let what = format!("frame '{}'", f.name);
-            if known.contains(&f.name.as_str()) {
-                return Err(format!("{what}: defined twice (or the same as the root)"));
-            }
-            let parent = f.parent.clone().unwrap_or_else(|| spec.root.clone());
-            if !known.contains(&parent.as_str()) {
-                return Err(format!(
-                    "{what}: parent '{parent}' is not the root or an earlier frame"
-                ));
-            }
-            let mut parts = Vec::new();
-            if let Some(t) = &f.translation {
-                parts.push(Part::Translation([
-                    source(layout, &what, &t[0])?,
-                    source(layout, &what, &t[1])?,
-                    source(layout, &what, &t[2])?,
-                ]));
-            }
-            if let Some(r) = &f.rpy {
-                parts.push(Part::Rpy([
-                    source(layout, &what, &r[0])?,
-                    source(layout, &what, &r[1])?,
-                    source(layout, &what, &r[2])?,
-                ]));
-            }
-            for (dh, modified) in [(&f.dh, false), (&f.mdh, true)] {
-                if let Some(dh) = dh {
-                    let (a, alpha, d, theta) = (
-                        source(layout, &what, &dh.a)?,
-                        source(layout, &what, &dh.alpha)?,
-                        source(layout, &what, &dh.d)?,
-                        source(layout, &what, &dh.theta)?,
-                    );
-                    parts.push(if modified {
-                        Part::Mdh { a, alpha, d, theta }
-                    } else {
-                        Part::Dh { a, alpha, d, theta }
-                    });
-                }
-            }
-            if let Some(r) = &f.revolute {
-                let n = (r.axis.iter().map(|a| a * a).sum::<f64>()).sqrt();
-                if !(n > 0.0 && n.is_finite() && r.offset.is_finite()) {
-                    return Err(format!("{what}: revolute axis must be a non-zero vector"));
-                }
-                parts.push(Part::Revolute {
-                    axis: r.axis.map(|a| a / n),
-                    angle: source(layout, &what, &r.angle)?,
-                    offset: r.offset,
-                });
-            }
-            if let Some(s) = &f.shape {
-                if s.size.iter().any(|x| !(*x > 0.0 && x.is_finite())) {
-                    return Err(format!("{what}: shape size must be positive"));
-                }
-                let pose = json!({
-                    "position": vec3_json(s.position),
-                    "orientation": quat_json(Transform::rpy(s.rpy[0], s.rpy[1], s.rpy[2]).rotation),
-                });
-                let color =
-                    json!({"r": s.color[0], "g": s.color[1], "b": s.color[2], "a": s.color[3]});
-                let size = vec3_json(s.size);
-                let mut entity = json!({
-                    "frame_id": f.name,
-                    "id": f.name,
-                    "lifetime": {"sec": 0, "nsec": 0},
-                    "frame_locked": true,
-                    "metadata": [],
-                    "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
-                    "lines": [], "triangles": [], "texts": [], "models": [],
-                });
-                let (key, primitive) = match s.kind {
-                    ShapeKind::Cylinder => (
-                        "cylinders",
-                        json!({"pose": pose, "size": size, "bottom_scale": 1.0, "top_scale": 1.0, "color": color}),
-                    ),
-                    ShapeKind::Cube => {
-                        ("cubes", json!({"pose": pose, "size": size, "color": color}))
-                    }
-                    ShapeKind::Sphere => (
-                        "spheres",
-                        json!({"pose": pose, "size": size, "color": color}),
-                    ),
-                };
-                entity[key] = json!([primitive]);
-                scene_entities.push(entity);
-            }
-            frames.push(Frame {
-                name: f.name.clone(),
-                parent,
-                parts,
-            });
-            known.push(&f.name);
-        }
-        let mut joint_states = Vec::new();
-        for js in &spec.joint_states {
-            let what = format!("joint_states '{}'", js.topic);
-            let opt = |v: &Option<String>| -> Result<Option<usize>, String> {
-                v.as_deref().map(|n| column(layout, &what, n)).transpose()
-            };
-            let mut j = JointStates {
-                topic: js.topic.clone(),
-                names: Vec::new(),
-                position: Vec::new(),
-                velocity: Vec::new(),
-                effort: Vec::new(),
-            };
-            for joint in &js.joints {
-                j.names.push(joint.name.clone());
-                j.position.push(column(layout, &what, &joint.position)?);
-                j.velocity.push(opt(&joint.velocity)?);
-                j.effort.push(opt(&joint.effort)?);
-            }
-            joint_states.push(j);
-        }
-        let mut signals = Vec::new();
-        for s in &spec.signals {
-            let what = format!("signals '{}'", s.topic);
-            let mut fields = Vec::new();
-            for (name, var) in &s.fields {
-                let key = serde_json::to_string(name).expect("strings serialize");
-                fields.push((format!(",{key}:"), column(layout, &what, var)?));
-            }
-            signals.push(Signals {
-                topic: s.topic.clone(),
-                fields,
-            });
-        }
+        let (frames, scene_entities) = frames(spec, layout)?;
+        let joint_states = spec
+            .joint_states
+            .iter()
+            .map(|js| joint_states(js, layout))
+            .collect::<Result<Vec<_>, _>>()?;
+        let signals = spec
+            .signals
+            .iter()
+            .map(|s| signals(s, layout))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(View {
             root: spec.root.clone(),
             scene_period: spec.scene_period,

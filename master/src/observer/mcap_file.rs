@@ -380,7 +380,6 @@ pub fn recover(input: &Path, output: &Path) -> Result<RecoverReport, ObserverErr
 }
 
 fn recover_into(bytes: &[u8], input: &Path, tmp: &Path) -> Result<RecoverReport, ObserverError> {
-    use mcap::records::Record;
     let mut reader = mcap::read::ChunkFlattener::new_with_options(
         bytes,
         mcap::read::Options::IgnoreEndMagic.into(),
@@ -389,37 +388,10 @@ fn recover_into(bytes: &[u8], input: &Path, tmp: &Path) -> Result<RecoverReport,
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(write_err(input, "not an MCAP file (no MCAP magic)"));
     }
-    // The header comes first: keep its profile and library. A file cut inside its header
-    // still recovers, to a valid file without messages.
     let mut report = RecoverReport::default();
-    let (profile, library) = match reader.next() {
-        Some(Ok(Record::Header(h))) => {
-            (h.profile, format!("{} (recovered by exocosim)", h.library))
-        }
-        other => {
-            report.stopped = Some(match other {
-                Some(Err(e)) => e.to_string(),
-                _ => "the file ends before its header record".to_owned(),
-            });
-            (
-                String::new(),
-                format!("exocosim {} (recovered)", env!("CARGO_PKG_VERSION")),
-            )
-        }
-    };
-    let file = File::create(tmp).map_err(|e| write_err(tmp, e))?;
-    let mut w = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .compression_level(1)
-        .compression_threads(0)
-        .profile(profile)
-        .library(library)
-        .create(BufWriter::new(file))
-        .map_err(|e| write_err(tmp, e))?;
-    let werr = |e: mcap::McapError| write_err(tmp, e);
-    // Old ids → new ids (the writer assigns its own).
-    let mut schema_ids: BTreeMap<u16, u16> = BTreeMap::new();
-    let mut channel_ids: BTreeMap<u16, u16> = BTreeMap::new();
+    let (profile, library) = recovered_header(&mut reader, &mut report);
+    let mut w = recovered_writer(tmp, profile, library)?;
+    let mut ids = Renumbering::default();
     let records = if report.stopped.is_some() {
         None
     } else {
@@ -433,84 +405,151 @@ fn recover_into(bytes: &[u8], input: &Path, tmp: &Path) -> Result<RecoverReport,
                 break;
             }
         };
-        match record {
-            Record::Schema { header, data } => {
-                if let std::collections::btree_map::Entry::Vacant(slot) =
-                    schema_ids.entry(header.id)
-                {
-                    slot.insert(
-                        w.add_schema(&header.name, &header.encoding, &data)
-                            .map_err(werr)?,
-                    );
-                    report.schemas += 1;
-                }
-            }
-            Record::Channel(c) => {
-                if channel_ids.contains_key(&c.id) {
-                    continue;
-                }
-                let schema = if c.schema_id == 0 {
-                    0
-                } else {
-                    match schema_ids.get(&c.schema_id) {
-                        Some(&s) => s,
-                        None => {
-                            report.stopped = Some(format!(
-                                "channel {} ('{}') refers to unknown schema {}",
-                                c.id, c.topic, c.schema_id
-                            ));
-                            break;
-                        }
-                    }
-                };
-                let id = w
-                    .add_channel(schema, &c.topic, &c.message_encoding, &c.metadata)
-                    .map_err(werr)?;
-                channel_ids.insert(c.id, id);
-                report.channels += 1;
-            }
-            Record::Message { header, data } => {
-                let Some(&id) = channel_ids.get(&header.channel_id) else {
-                    report.stopped = Some(format!(
-                        "a message on unknown channel {}",
-                        header.channel_id
-                    ));
-                    break;
-                };
-                let header = mcap::records::MessageHeader {
-                    channel_id: id,
-                    ..header
-                };
-                w.write_to_known_channel(&header, &data).map_err(werr)?;
-                report.messages += 1;
-            }
-            Record::Metadata(m) => {
-                w.write_metadata(&mcap::records::Metadata {
-                    name: m.name,
-                    metadata: m.metadata,
-                })
-                .map_err(werr)?;
-                report.metadata += 1;
-            }
-            Record::Attachment { header, data, .. } => {
-                w.attach(&mcap::Attachment {
-                    log_time: header.log_time,
-                    create_time: header.create_time,
-                    name: header.name,
-                    media_type: header.media_type,
-                    data,
-                })
-                .map_err(werr)?;
-                report.attachments += 1;
-            }
-            // The summary section starts here: everything before it was read.
-            Record::DataEnd(_) | Record::Footer(_) => break,
-            _ => {}
+        if !copy_record(&mut w, record, &mut ids, &mut report, tmp)? {
+            break;
         }
     }
-    w.finish().map_err(werr)?;
+    w.finish().map_err(|e| write_err(tmp, e))?;
     let mut inner = w.into_inner();
     inner.flush().map_err(|e| write_err(tmp, e))?;
     inner.get_ref().sync_all().map_err(|e| write_err(tmp, e))?;
     Ok(report)
+}
+
+/// The recovered file's `(profile, library)`, from the header, which comes first. A file
+/// cut inside its header still recovers, to a valid file without messages: `report.stopped`
+/// then says why, and nothing further is read.
+fn recovered_header(
+    reader: &mut mcap::read::ChunkFlattener,
+    report: &mut RecoverReport,
+) -> (String, String) {
+    use mcap::records::Record;
+    match reader.next() {
+        Some(Ok(Record::Header(h))) => {
+            (h.profile, format!("{} (recovered by exocosim)", h.library))
+        }
+        other => {
+            report.stopped = Some(match other {
+                Some(Err(e)) => e.to_string(),
+                _ => "the file ends before its header record".to_owned(),
+            });
+            (
+                String::new(),
+                format!("exocosim {} (recovered)", env!("CARGO_PKG_VERSION")),
+            )
+        }
+    }
+}
+
+/// The writer of the recovered file at `tmp`, with the same compression the recorder uses.
+fn recovered_writer(
+    tmp: &Path,
+    profile: String,
+    library: String,
+) -> Result<mcap::Writer<BufWriter<File>>, ObserverError> {
+    let file = File::create(tmp).map_err(|e| write_err(tmp, e))?;
+    mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(1)
+        .compression_threads(0)
+        .profile(profile)
+        .library(library)
+        .create(BufWriter::new(file))
+        .map_err(|e| write_err(tmp, e))
+}
+
+/// Old ids → new ids: the writer assigns its own schema and channel ids, so every record
+/// that refers to one is renumbered on the way through.
+#[derive(Default)]
+struct Renumbering {
+    schemas: BTreeMap<u16, u16>,
+    channels: BTreeMap<u16, u16>,
+}
+
+/// Copies one record into the recovered file and counts it in `report`. Returns `false`
+/// where reading must stop: at the summary section (everything before it was read), or
+/// at a record that refers to a schema or channel the file never defined (`report.stopped`
+/// says which).
+fn copy_record(
+    w: &mut mcap::Writer<BufWriter<File>>,
+    record: mcap::records::Record,
+    ids: &mut Renumbering,
+    report: &mut RecoverReport,
+    tmp: &Path,
+) -> Result<bool, ObserverError> {
+    use mcap::records::Record;
+    let werr = |e: mcap::McapError| write_err(tmp, e);
+    match record {
+        Record::Schema { header, data } => {
+            if let std::collections::btree_map::Entry::Vacant(slot) = ids.schemas.entry(header.id) {
+                slot.insert(
+                    w.add_schema(&header.name, &header.encoding, &data)
+                        .map_err(werr)?,
+                );
+                report.schemas += 1;
+            }
+        }
+        Record::Channel(c) => {
+            if ids.channels.contains_key(&c.id) {
+                return Ok(true);
+            }
+            let schema = if c.schema_id == 0 {
+                0
+            } else {
+                match ids.schemas.get(&c.schema_id) {
+                    Some(&s) => s,
+                    None => {
+                        report.stopped = Some(format!(
+                            "channel {} ('{}') refers to unknown schema {}",
+                            c.id, c.topic, c.schema_id
+                        ));
+                        return Ok(false);
+                    }
+                }
+            };
+            let id = w
+                .add_channel(schema, &c.topic, &c.message_encoding, &c.metadata)
+                .map_err(werr)?;
+            ids.channels.insert(c.id, id);
+            report.channels += 1;
+        }
+        Record::Message { header, data } => {
+            let Some(&id) = ids.channels.get(&header.channel_id) else {
+                report.stopped = Some(format!(
+                    "a message on unknown channel {}",
+                    header.channel_id
+                ));
+                return Ok(false);
+            };
+            let header = mcap::records::MessageHeader {
+                channel_id: id,
+                ..header
+            };
+            w.write_to_known_channel(&header, &data).map_err(werr)?;
+            report.messages += 1;
+        }
+        Record::Metadata(m) => {
+            w.write_metadata(&mcap::records::Metadata {
+                name: m.name,
+                metadata: m.metadata,
+            })
+            .map_err(werr)?;
+            report.metadata += 1;
+        }
+        Record::Attachment { header, data, .. } => {
+            w.attach(&mcap::Attachment {
+                log_time: header.log_time,
+                create_time: header.create_time,
+                name: header.name,
+                media_type: header.media_type,
+                data,
+            })
+            .map_err(werr)?;
+            report.attachments += 1;
+        }
+        // The summary section starts here: everything before it was read.
+        Record::DataEnd(_) | Record::Footer(_) => return Ok(false),
+        _ => {}
+    }
+    Ok(true)
 }

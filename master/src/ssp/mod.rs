@@ -387,9 +387,22 @@ pub fn parse_ssd(text: &str, display: &Path, base: &Path) -> Result<SystemSpec, 
     reader.resolve_enumerations()?;
     reader.check_connector_units()?;
     for (c, (origin, connectors)) in reader.undeclared.take() {
+        let comp = &reader.components[c];
+        let declared = if comp.connectors.is_empty() {
+            "declares no ssd:Connectors".to_owned()
+        } else {
+            format!(
+                "declares only the ssd:Connectors {}",
+                comp.connectors
+                    .iter()
+                    .map(|k| k.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
         reader.warnings.push(format!(
-            "{origin}: component '{}' declares no ssd:Connectors, but connections refer to its connectors {}; SSP 1.0 requires them to be declared (ecos and libcosim reject this system)",
-            reader.components[c].name,
+            "{origin}: component '{}' {declared}, but connections refer to its undeclared connectors {}; SSP 1.0 requires them to be declared (ecos and libcosim reject this system)",
+            comp.name,
             connectors
                 .iter()
                 .map(|k| format!("'{k}'"))
@@ -1060,9 +1073,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                 }
                 Some(ElementRef::Component(c)) => {
                     let comp = &self.components[*c];
-                    if comp.connectors.is_empty() {
+                    if !comp.connectors.iter().any(|k| k.name == connector) {
                         // SSP 1.0 connections refer to declared connectors; ecos and
-                        // libcosim refuse this, exocosim accepts it with a warning.
+                        // libcosim refuse this, exocosim accepts it with a warning. A
+                        // connector the FMU has no variable for is still an error, when
+                        // the system is built against the modelDescription.
                         let mut undeclared = self.undeclared.borrow_mut();
                         let entry = undeclared
                             .entry(*c)
@@ -1070,22 +1085,6 @@ impl<'a, 'i> Reader<'a, 'i> {
                         if !entry.1.iter().any(|k| k == connector) {
                             entry.1.push(connector.to_owned());
                         }
-                    }
-                    if !comp.connectors.is_empty()
-                        && !comp.connectors.iter().any(|k| k.name == connector)
-                    {
-                        return Err(invalid(
-                            self.origin(node),
-                            format!(
-                                "unknown connector '{connector}' of component '{}' (it declares: {})",
-                                comp.name,
-                                comp.connectors
-                                    .iter()
-                                    .map(|k| k.name.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        ));
                     }
                     Ok(Endpoint::Component(*c, connector.to_owned()))
                 }

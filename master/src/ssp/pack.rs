@@ -57,26 +57,48 @@ pub fn pack(ssd: &Path, out: &Path, force: bool) -> Result<PackReport, SspError>
     super::load_ssd(ssd)?;
     let text = read_text(ssd)?;
     let doc = parse_xml(&text, ssd)?;
-    let base = ssd
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let resolve = |source: &str| -> PathBuf {
-        let s = source.strip_prefix("file:").unwrap_or(source);
-        let p = Path::new(s);
-        if p.is_absolute() {
-            p.to_owned()
-        } else {
-            base.join(p)
-        }
-    };
+    let mut entries = Entries::default();
+    let edits = source_edits(ssd, &text, &doc, &mut entries)?;
+    let rewritten = splice(&text, edits);
+    let report = entries.report;
+    let tmp = write_archive(out, &rewritten, &report)?;
+    if out.exists() && !force {
+        return Err(io_err(
+            out,
+            "appeared while packing; pass --force to replace it",
+        ));
+    }
+    tmp.persist(out).map_err(|e| {
+        io_err(
+            out,
+            format!("cannot move the archive into place: {}", e.error),
+        )
+    })?;
+    Ok(report)
+}
 
-    // (byte range of the attribute value, new value); archive entries.
-    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
-    let mut by_file: HashMap<PathBuf, String> = HashMap::new();
-    let mut taken: HashMap<String, usize> = HashMap::new();
-    let mut report = PackReport::default();
-    let mut entry_for = |file: &Path, node: Node| -> Result<String, SspError> {
+/// The archive entries chosen so far. One place owns the naming so that one file used by
+/// several components is stored once and two different files with the same name still get
+/// distinct entries.
+#[derive(Default)]
+struct Entries {
+    /// Canonical source file → its archive entry.
+    by_file: HashMap<PathBuf, String>,
+    /// File name → how many different files have used it.
+    taken: HashMap<String, usize>,
+    report: PackReport,
+}
+
+impl Entries {
+    /// The archive entry for `file`, referenced by `node` of `ssd` (whose text is `text`;
+    /// the line number goes into the error when the file cannot be found).
+    fn entry_for(
+        &mut self,
+        file: &Path,
+        node: Node,
+        ssd: &Path,
+        text: &str,
+    ) -> Result<String, SspError> {
         let canonical = std::fs::canonicalize(file).map_err(|e| {
             io_err(
                 file,
@@ -88,14 +110,14 @@ pub fn pack(ssd: &Path, out: &Path, force: bool) -> Result<PackReport, SspError>
             )
         })?;
         xml_text::require_regular_file(&canonical).map_err(|e| io_err(file, e))?;
-        if let Some(e) = by_file.get(&canonical) {
+        if let Some(e) = self.by_file.get(&canonical) {
             return Ok(e.clone());
         }
         let name = canonical
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "file".into());
-        let count = taken.entry(name.clone()).or_insert(0);
+        let count = self.taken.entry(name.clone()).or_insert(0);
         *count += 1;
         let entry = if *count == 1 {
             format!("resources/{name}")
@@ -110,25 +132,55 @@ pub fn pack(ssd: &Path, out: &Path, force: bool) -> Result<PackReport, SspError>
                 None => format!("resources/{stem}-{count}"),
             }
         };
-        by_file.insert(canonical.clone(), entry.clone());
-        report.entries.push((entry.clone(), canonical));
+        self.by_file.insert(canonical.clone(), entry.clone());
+        self.report.entries.push((entry.clone(), canonical));
         Ok(entry)
-    };
+    }
+}
 
+/// The `source` attributes to rewrite, as (byte range of the attribute value, new value),
+/// in document order: every component's FMU and every parameter file that is not inside
+/// the component (`sourceBase="component"` ones travel with their FMU already).
+fn source_edits(
+    ssd: &Path,
+    text: &str,
+    doc: &roxmltree::Document,
+    entries: &mut Entries,
+) -> Result<Vec<(std::ops::Range<usize>, String)>, SspError> {
+    let base = ssd
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let resolve = |source: &str| -> PathBuf {
+        let s = source.strip_prefix("file:").unwrap_or(source);
+        let p = Path::new(s);
+        if p.is_absolute() {
+            p.to_owned()
+        } else {
+            base.join(p)
+        }
+    };
+    let mut edits = Vec::new();
     for node in doc.descendants().filter(Node::is_element) {
         if is(node, NS_SSD, "Component") {
             if let Some(a) = source_attr(node) {
-                let entry = entry_for(&resolve(a.value()), node)?;
+                let entry = entries.entry_for(&resolve(a.value()), node, ssd, text)?;
                 edits.push((a.range_value(), entry));
             }
         } else if is(node, NS_SSD, "ParameterBinding")
             && node.attribute("sourceBase") != Some("component")
             && let Some(a) = source_attr(node)
         {
-            let entry = entry_for(&resolve(a.value()), node)?;
+            let entry = entries.entry_for(&resolve(a.value()), node, ssd, text)?;
             edits.push((a.range_value(), entry));
         }
     }
+    Ok(edits)
+}
+
+/// `text` with each edited attribute value replaced (escaped) and every other byte kept,
+/// so comments, annotations and formatting survive the rewrite.
+fn splice(text: &str, mut edits: Vec<(std::ops::Range<usize>, String)>) -> String {
     edits.sort_by_key(|(r, _)| r.start);
     let mut rewritten = String::with_capacity(text.len());
     let mut at = 0;
@@ -138,7 +190,16 @@ pub fn pack(ssd: &Path, out: &Path, force: bool) -> Result<PackReport, SspError>
         at = range.end;
     }
     rewritten.push_str(&text[at..]);
+    rewritten
+}
 
+/// Writes the archive to a temporary file beside `out` (same file system, so the final
+/// rename is atomic) and syncs it; the caller moves it into place.
+fn write_archive(
+    out: &Path,
+    rewritten: &str,
+    report: &PackReport,
+) -> Result<tempfile::NamedTempFile, SspError> {
     let dir = out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -179,17 +240,5 @@ pub fn pack(ssd: &Path, out: &Path, force: bool) -> Result<PackReport, SspError>
         zip.finish().map_err(|e| io_err(out, e))?;
     }
     tmp.as_file().sync_all().map_err(|e| io_err(out, e))?;
-    if out.exists() && !force {
-        return Err(io_err(
-            out,
-            "appeared while packing; pass --force to replace it",
-        ));
-    }
-    tmp.persist(out).map_err(|e| {
-        io_err(
-            out,
-            format!("cannot move the archive into place: {}", e.error),
-        )
-    })?;
-    Ok(report)
+    Ok(tmp)
 }

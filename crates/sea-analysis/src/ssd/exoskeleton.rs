@@ -40,6 +40,9 @@ use super::{
 };
 use sea_physics::{HarmonicDriveParams, MotorParams, SpringParams, SpringPreset};
 
+#[path = "replay.rs"]
+pub mod replay;
+
 /// Which chain a system drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Chain {
@@ -94,7 +97,8 @@ pub enum Control {
     /// The thesis's viscous-elastic admittance (β = 15, 15, 10; K = 10, 15, 16).
     ViscousElastic,
     /// Transparency for recording (§4.4): viscous with a low damping
-    /// ([`TRANSPARENCY_DAMPING`]), so the patient moves the arm almost freely.
+    /// ([`TRANSPARENCY_DAMPING`]) and a raised virtual inertia ([`TRANSPARENCY_INERTIA`]),
+    /// so the patient moves the arm almost freely and the loop stays stable.
     Transparency,
 }
 
@@ -111,12 +115,11 @@ pub const TRACKING_POSITION_KP: f64 = 40.0;
 /// θ_dyn decays with the time constants of J s² + β s + K (measured).
 pub const ADMITTANCE_POSITION_KP: f64 = 10.0;
 
-/// β of the transparency run [N·m·s/rad] (K = 0): a tenth of the viscous preset.
-pub const TRANSPARENCY_DAMPING: f64 = 2.0;
+pub use replay::{TRANSPARENCY_DAMPING, TRANSPARENCY_INERTIA};
 
 /// The plant subsystem of one joint (see the module documentation).
 ///
-/// `q0` is the joint's initial angle [rad]: the motor starts at `ratio·q0`, so the spring
+/// `q0` is the joint's initial angle \[rad\]: the motor starts at `ratio·q0`, so the spring
 /// starts undeflected with the link at `q0` (the arm's `initial_q`).
 /// `position_kp` overrides the drive's default position gain when set.
 pub fn joint_plant(chain: Chain, j: usize, q0: f64, position_kp: Option<f64>) -> System {
@@ -316,17 +319,17 @@ mod names {
     pub const POSE: [&str; 9] = ["x", "y", "z", "roll", "pitch", "yaw", "r12", "r22", "r32"];
 }
 
-/// A push and release by the patient on one joint: start [s], plateau torque [N·m], length
-/// from the start of the rise to the end of the release [s], rise/release time [s].
+/// A push and release by the patient on one joint: start \[s\], plateau torque [N·m], length
+/// from the start of the rise to the end of the release \[s\], rise/release time \[s\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Push {
-    /// Start of the rise [s].
+    /// Start of the rise \[s\].
     pub start: f64,
     /// Plateau torque [N·m].
     pub torque: f64,
-    /// Rise + plateau + release [s].
+    /// Rise + plateau + release \[s\].
     pub duration: f64,
-    /// Rise and release time [s].
+    /// Rise and release time \[s\].
     pub ramp: f64,
 }
 
@@ -338,12 +341,12 @@ pub enum Reference {
     /// A recorded joint path played by the Trajectory FMU (`path = file`; the run sets
     /// `trajectory.path_file`), starting at the first pose of the named shipped path.
     RecordedJoints(&'static str),
-    /// Per joint a sine (SignalSource `target_j`): `(offset, amplitude)` [rad] at
-    /// `frequency` [Hz].
+    /// Per joint a sine (SignalSource `target_j`): `(offset, amplitude)` \[rad\] at
+    /// `frequency` \[Hz\].
     Sines {
-        /// `(offset, amplitude)` per joint [rad].
+        /// `(offset, amplitude)` per joint \[rad\].
         joints: [(f64, f64); 2],
-        /// Frequency [Hz].
+        /// Frequency \[Hz\].
         frequency: f64,
     },
 }
@@ -364,7 +367,7 @@ fn shipped_path(name: &str) -> Option<&'static str> {
 }
 
 impl Reference {
-    /// The joint angles at t = 0 [rad] (unused joints 0).
+    /// The joint angles at t = 0 \[rad\] (unused joints 0).
     pub fn start(&self) -> [f64; 3] {
         match self {
             Reference::Pose(path) | Reference::RecordedJoints(path) => {
@@ -407,29 +410,16 @@ pub struct Exercise {
     pub reference: Reference,
     /// One push per joint (empty: no patient).
     pub pushes: Vec<Push>,
-    /// Default stop time [s].
+    /// Default stop time \[s\].
     pub stop_time: f64,
 }
 
-/// The system of an exercise.
-pub fn exercise_system(e: &Exercise) -> Description {
+/// The controller of an exercise — the reference (Trajectory → AnfisIK, a recorded path,
+/// or sines) and, unless tracking, the Admittance — shared by the simulated and the
+/// hardware-in-the-loop systems so that both run the same controller.
+fn push_controller(e: &Exercise, elements: &mut Vec<Element>, connections: &mut Vec<Connection>) {
     let n = e.chain.joints();
     let chain = Value::Enumeration(e.chain.item());
-    let q0 = e.reference.start();
-    let mut arm = Component::new("arm", "ArmDynamics").bind("chain", chain.clone());
-    for (j, q) in q0.iter().enumerate().take(n) {
-        arm = arm.bind(&format!("initial_q{}", j + 1), Value::Real(*q));
-    }
-    let mut elements = vec![Element::Component(arm)];
-    let mut connections = Vec::new();
-    // (element, variable) of joint k's θ_ik.
-    let target = |k: usize| -> (String, String) {
-        match e.reference {
-            Reference::Pose(_) => ("ik".into(), format!("q{k}")),
-            Reference::RecordedJoints(_) => ("trajectory".into(), format!("q{k}")),
-            Reference::Sines { .. } => (format!("target{k}"), "y".into()),
-        }
-    };
     match e.reference {
         Reference::Pose(path) => {
             let mut trajectory =
@@ -483,10 +473,15 @@ pub fn exercise_system(e: &Exercise) -> Description {
             );
         if e.control == Control::Transparency {
             for j in 0..n {
-                admittance = admittance.bind(
-                    &format!("damping_{}", j + 1),
-                    Value::Real(TRANSPARENCY_DAMPING),
-                );
+                admittance = admittance
+                    .bind(
+                        &format!("damping_{}", j + 1),
+                        Value::Real(TRANSPARENCY_DAMPING),
+                    )
+                    .bind(
+                        &format!("inertia_{}", j + 1),
+                        Value::Real(TRANSPARENCY_INERTIA),
+                    );
             }
         }
         for j in 0..n {
@@ -499,6 +494,28 @@ pub fn exercise_system(e: &Exercise) -> Description {
         }
         elements.push(Element::Component(admittance));
     }
+}
+
+/// The system of an exercise.
+pub fn exercise_system(e: &Exercise) -> Description {
+    let n = e.chain.joints();
+    let chain = Value::Enumeration(e.chain.item());
+    let q0 = e.reference.start();
+    let mut arm = Component::new("arm", "ArmDynamics").bind("chain", chain.clone());
+    for (j, q) in q0.iter().enumerate().take(n) {
+        arm = arm.bind(&format!("initial_q{}", j + 1), Value::Real(*q));
+    }
+    let mut elements = vec![Element::Component(arm)];
+    let mut connections = Vec::new();
+    // (element, variable) of joint k's θ_ik.
+    let target = |k: usize| -> (String, String) {
+        match e.reference {
+            Reference::Pose(_) => ("ik".into(), format!("q{k}")),
+            Reference::RecordedJoints(_) => ("trajectory".into(), format!("q{k}")),
+            Reference::Sines { .. } => (format!("target{k}"), "y".into()),
+        }
+    };
+    push_controller(e, &mut elements, &mut connections);
     if !e.pushes.is_empty() {
         let mut patient = Component::new("patient", "InteractionTorque");
         for (j, p) in e.pushes.iter().enumerate() {
@@ -559,6 +576,115 @@ pub fn exercise_system(e: &Exercise) -> Description {
         stop_time: e.stop_time,
     }
 }
+
+/// Watchdog figures of the hardware-in-the-loop systems: a TPDO or an encoder frame may be
+/// missing for this many 1 ms cycles before the Gateway quick-stops (its default is 3).
+/// The default is right for the bench PC (an isolated core, SocketCAN); on a loaded 2-core
+/// machine running the master, the Gateway and the twin as ordinary processes, either can
+/// be descheduled for tens of milliseconds, which the default reads as a dead drive. 50
+/// cycles is what the Gateway tests against the twin use on this kind of host; on the
+/// bench, unbind these three parameters.
+pub const HIL_MISSING_CYCLES: i32 = 50;
+/// RPDO deadline written to the drives' 0x1400:05 in the HIL systems \[ms\] (Gateway default
+/// 20 ms), loosened for the same reason as [`HIL_MISSING_CYCLES`].
+pub const HIL_RPDO_DEADLINE_MS: i32 = 200;
+
+/// The hardware-in-the-loop file of a simulated exercise: `exo-3dof-X.ssd` →
+/// `exo-3dof-hil-X.ssd`.
+pub fn hil_file(e: &Exercise) -> String {
+    let stem = e.file.trim_start_matches("exo-3dof-");
+    format!("exo-3dof-hil-{stem}")
+}
+
+/// The hardware-in-the-loop counterpart of a 3-dof pose exercise: the same controller
+/// (Trajectory → AnfisIK, and the Admittance unless tracking) with the three `joint<i>`
+/// plants and the ArmDynamics replaced by ONE `Gateway` component on its default transports
+/// (the UDP multicast buses that `exocosim twin` serves on this machine, or the bench's
+/// buses once `drive_transport`/`encoder_transport` are bound). The Gateway's per-joint
+/// variables carry the `joint<i>` connectors' names (`theta_ctrl_i`, `delta_i`, …), and
+/// its link-side encoder angle stands in for the arm's `q_i`.
+///
+/// The patient model is left out: at the bench the patient is at the real arm. The drives'
+/// position gain is the drive's own tuning (EPOS Studio on the bench; `exocosim twin
+/// --position-kp` for the twin), so the system does not carry it; for agreement with the
+/// simulated system give the twin [`TRACKING_POSITION_KP`] or [`ADMITTANCE_POSITION_KP`].
+pub fn hil_system(e: &Exercise) -> Result<Description, String> {
+    if e.chain != Chain::Spherical || !matches!(e.reference, Reference::Pose(_)) {
+        return Err(format!(
+            "{}: a HIL system needs the 3-dof chain and a pose reference",
+            e.file
+        ));
+    }
+    let n = e.chain.joints();
+    let mut elements = Vec::new();
+    let mut connections = Vec::new();
+    push_controller(e, &mut elements, &mut connections);
+    elements.push(Element::Component(
+        Component::new("gateway", "Gateway")
+            .bind("joints", Value::Integer(n as i64))
+            .bind(
+                "tpdo_missing_cycles",
+                Value::Integer(HIL_MISSING_CYCLES.into()),
+            )
+            .bind(
+                "encoder_missing_cycles",
+                Value::Integer(HIL_MISSING_CYCLES.into()),
+            )
+            .bind(
+                "rpdo_deadline_ms",
+                Value::Integer(HIL_RPDO_DEADLINE_MS.into()),
+            ),
+    ));
+    let c = Connection::new;
+    for k in 1..=n {
+        let theta_ctrl = format!("theta_ctrl_{k}");
+        if e.control == Control::Tracking {
+            connections.push(c("ik", &format!("q{k}"), "gateway", &theta_ctrl));
+        } else {
+            connections.push(c(
+                "ik",
+                &format!("q{k}"),
+                "admittance",
+                &names::adm_theta_ik(k),
+            ));
+            connections.push(c(
+                "gateway",
+                &format!("delta_{k}"),
+                "admittance",
+                &names::adm_deflection(k),
+            ));
+            connections.push(c(
+                "gateway",
+                &format!("link_angle_{k}"),
+                "admittance",
+                &names::adm_q(k),
+            ));
+            connections.push(c(
+                "admittance",
+                &names::adm_theta_ctrl(k),
+                "gateway",
+                &theta_ctrl,
+            ));
+        }
+    }
+    Ok(Description {
+        name: hil_file(e).trim_end_matches(".ssd").to_owned(),
+        description: format!(
+            "Hardware in the loop: {} - the joint plants and the arm are one Gateway (EPOS4 drives and AksIM-2 encoders over CAN; on this machine `exocosim twin`)",
+            e.description
+        ),
+        system: System {
+            name: "exoskeleton".into(),
+            connectors: Vec::new(),
+            elements,
+            connections,
+        },
+        stop_time: e.stop_time,
+    })
+}
+
+/// The exercises that have a HIL counterpart.
+pub const HIL_EXERCISES: [&str; 2] = ["exo-3dof-tracking.ssd", "exo-3dof-viscous-elastic.ssd"];
 
 /// The main job's pushes: each joint in turn, 2 N·m for 1 s (0.2 s rise and release),
 /// joint 1 at 1.5 s, joint 2 at 4.5 s, joint 3 at 7.5 s.
@@ -635,11 +761,11 @@ pub fn exercises() -> Vec<Exercise> {
 pub struct MainExercise {
     /// File under `systems/`.
     pub file: &'static str,
-    /// Stop time [s].
+    /// Stop time \[s\].
     pub stop_time: f64,
-    /// Communication step [s].
+    /// Communication step \[s\].
     pub step_size: f64,
-    /// Start-up transient skipped by the tracking RMSE [s].
+    /// Start-up transient skipped by the tracking RMSE \[s\].
     pub settle: f64,
     /// The run's columns.
     pub columns: crate::exercise::ExerciseColumns,
@@ -702,11 +828,23 @@ pub fn main_exercise() -> MainExercise {
 pub fn all_systems() -> Vec<(String, String)> {
     exercises()
         .iter()
+        .chain(replay::exercises().iter())
         .map(|e| {
             let text = exercise_system(e)
                 .to_xml()
                 .unwrap_or_else(|err| panic!("systems/{}: {err}", e.file));
             (e.file.to_owned(), text)
         })
+        .chain(
+            exercises()
+                .iter()
+                .filter(|e| HIL_EXERCISES.contains(&e.file))
+                .map(|e| {
+                    let text = hil_system(e)
+                        .and_then(|d| d.to_xml())
+                        .unwrap_or_else(|err| panic!("systems/{}: {err}", hil_file(e)));
+                    (hil_file(e), text)
+                }),
+        )
         .collect()
 }
