@@ -128,6 +128,9 @@ fn boots_and_tracks_10_s_at_1_khz_in_real_time() {
         c.watchdog.tpdo_missing_cycles = 50;
         c.watchdog.encoder_missing_cycles = 50;
         c.rpdo_deadline_ms = 200;
+        // A 73 ms stall of the twin's heartbeat thread was seen on this VM (lost after 3 × 20 ms).
+        c.watchdog.drive_heartbeat_ms = 100;
+        c.watchdog.gateway_heartbeat_ms = 100;
     });
     for b in &gw.budgets {
         eprint!("{}", b.report());

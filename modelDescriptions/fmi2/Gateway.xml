@@ -320,6 +320,10 @@
       <Integer start="20"/>
     </ScalarVariable>
     <!-- index 72 -->
+    <ScalarVariable name="heartbeat_ms" valueReference="37" description="Heartbeat period of the drives (0x1017) and of the gateway (consumed by the drives, 0x1016) [ms] (1..10000); a heartbeat is lost after 3 periods" causality="parameter" variability="fixed">
+      <Integer start="20"/>
+    </ScalarVariable>
+    <!-- index 73 -->
     <ScalarVariable name="cycle" valueReference="35" description="CANopen cycle = SYNC period = interpolation period; the communication step must equal it" causality="parameter" variability="fixed">
       <Real unit="s" min="0.0001" max="0.1" start="0.001"/>
     </ScalarVariable>

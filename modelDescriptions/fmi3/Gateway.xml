@@ -114,6 +114,7 @@
     <Float64 name="encoder_bitrate" valueReference="33" description="Encoder bus bitrate [bit/s]" causality="parameter" variability="fixed" start="1000000.0"/>
     <Float64 name="busload_threshold" valueReference="34" description="Refuse to start above this worst-case bus load" causality="parameter" variability="fixed" min="0.05" max="1.0" start="0.8"/>
     <Int32 name="rpdo_deadline_ms" valueReference="36" description="RPDO deadline written to the drives&apos; 0x1400:05 [ms] (1..60000): a drive without set-points for longer faults with 0x8250" causality="parameter" variability="fixed" start="20"/>
+    <Int32 name="heartbeat_ms" valueReference="37" description="Heartbeat period of the drives (0x1017) and of the gateway (consumed by the drives, 0x1016) [ms] (1..10000); a heartbeat is lost after 3 periods" causality="parameter" variability="fixed" start="20"/>
     <Float64 name="cycle" valueReference="35" description="CANopen cycle = SYNC period = interpolation period; the communication step must equal it" causality="parameter" variability="fixed" unit="s" min="0.0001" max="0.1" start="0.001"/>
   </ModelVariables>
   <ModelStructure>

@@ -181,7 +181,7 @@ def test_gateway_fmu_drives_the_twin_and_python_can_decodes_its_frames(twin, ver
         # default reactions are tested in hw-gateway/tests/gateway_twin_udp.rs).
         r = _simulate_gateway(version, f"udp:{group}:{port}", f"udp:{group}:{port + 1}", 1.5, 1e-3,
                               {"tpdo_missing_cycles": 50, "encoder_missing_cycles": 50,
-                               "rpdo_deadline_ms": 200})
+                               "rpdo_deadline_ms": 200, "heartbeat_ms": 100})
         time.sleep(0.3)  # let the listener read the last datagrams (FreeInstance's stop)
     finally:
         lis.close()

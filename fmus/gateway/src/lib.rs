@@ -56,6 +56,7 @@ pub struct GatewayFmu {
     encoder_bitrate: f64,
     busload_threshold: f64,
     rpdo_deadline_ms: i32,
+    heartbeat_ms: i32,
     cycle: f64,
     theta_ctrl: [f64; MAX_JOINTS],
     enable: bool,
@@ -126,6 +127,9 @@ impl GatewayFmu {
             ..d
         };
         c.rpdo_deadline_ms = u16::try_from(self.rpdo_deadline_ms).unwrap_or(20);
+        let heartbeat = u16::try_from(self.heartbeat_ms).unwrap_or(20);
+        c.watchdog.drive_heartbeat_ms = heartbeat;
+        c.watchdog.gateway_heartbeat_ms = heartbeat;
         c.watchdog.spring_torque_limit = self.spring_torque_limit;
         c.watchdog.position_mismatch_limit = self.position_mismatch_limit;
         c.watchdog.tpdo_missing_cycles = self.tpdo_missing_cycles.max(0) as u32;
@@ -247,6 +251,10 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<GatewayFmu>>> = std::sync::La
             .set_i32(|m, x| m.rpdo_deadline_ms = x)
             .parameter()
             .describe("RPDO deadline written to the drives' 0x1400:05 [ms] (1..60000): a drive without set-points for longer faults with 0x8250"),
+        Variable::int32("heartbeat_ms", 37, |m: &GatewayFmu| m.heartbeat_ms)
+            .set_i32(|m, x| m.heartbeat_ms = x)
+            .parameter()
+            .describe("Heartbeat period of the drives (0x1017) and of the gateway (consumed by the drives, 0x1016) [ms] (1..10000); a heartbeat is lost after 3 periods"),
         Variable::float64("cycle", 35, |m: &GatewayFmu| m.cycle).set_f64(|m, x| m.cycle = x).parameter().unit("s").range(1e-4, 0.1)
             .describe("CANopen cycle = SYNC period = interpolation period; the communication step must equal it"),
     ]);
@@ -298,6 +306,7 @@ impl FmuModel for GatewayFmu {
             encoder_bitrate: d.encoder_bitrate,
             busload_threshold: d.busload_threshold,
             rpdo_deadline_ms: i32::from(d.rpdo_deadline_ms),
+            heartbeat_ms: i32::from(d.watchdog.drive_heartbeat_ms),
             cycle: d.cycle,
             theta_ctrl: [0.0; MAX_JOINTS],
             enable: true,
@@ -330,6 +339,13 @@ impl FmuModel for GatewayFmu {
                 "rpdo_deadline_ms",
                 f64::from(self.rpdo_deadline_ms),
                 "1..60000",
+            ));
+        }
+        if !(1..=10_000).contains(&self.heartbeat_ms) {
+            return Err(param(
+                "heartbeat_ms",
+                f64::from(self.heartbeat_ms),
+                "1..10000",
             ));
         }
         for (name, v) in [

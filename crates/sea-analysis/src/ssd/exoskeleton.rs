@@ -583,11 +583,14 @@ pub fn exercise_system(e: &Exercise) -> Description {
 /// machine running the master, the Gateway and the twin as ordinary processes, either can
 /// be descheduled for tens of milliseconds, which the default reads as a dead drive. 50
 /// cycles is what the Gateway tests against the twin use on this kind of host; on the
-/// bench, unbind these three parameters.
+/// bench, unbind these parameters and [`HIL_HEARTBEAT_MS`].
 pub const HIL_MISSING_CYCLES: i32 = 50;
 /// RPDO deadline written to the drives' 0x1400:05 in the HIL systems \[ms\] (Gateway default
 /// 20 ms), loosened for the same reason as [`HIL_MISSING_CYCLES`].
 pub const HIL_RPDO_DEADLINE_MS: i32 = 200;
+/// Heartbeat period of drives and gateway in the HIL systems \[ms\] (default 20, lost after
+/// three periods): a loaded VM stalls the twin's heartbeat thread for 70 ms now and then.
+pub const HIL_HEARTBEAT_MS: i32 = 100;
 
 /// The hardware-in-the-loop file of a simulated exercise: `exo-3dof-X.ssd` →
 /// `exo-3dof-hil-X.ssd`.
@@ -633,7 +636,8 @@ pub fn hil_system(e: &Exercise) -> Result<Description, String> {
             .bind(
                 "rpdo_deadline_ms",
                 Value::Integer(HIL_RPDO_DEADLINE_MS.into()),
-            ),
+            )
+            .bind("heartbeat_ms", Value::Integer(HIL_HEARTBEAT_MS.into())),
     ));
     let c = Connection::new;
     for k in 1..=n {
