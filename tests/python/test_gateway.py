@@ -194,7 +194,9 @@ def test_gateway_fmu_drives_the_twin_and_python_can_decodes_its_frames(twin, ver
     assert abs(r["target_position_2"][-1] - math.radians(5.0)) < 1e-9
     assert min(r["target_position_2"]) >= math.radians(3.0)
     assert abs(r["position_actual_2"][-1] - math.radians(5.0)) < math.radians(1.0)
-    assert 0.79 < r["drive_bus_load"][-1] < 0.80 and 0.56 < r["encoder_bus_load"][-1] < 0.58
+    # 78.8 %: the 79.8 % budget of the default 20 ms heartbeats, with 100 ms ones (4 × 65
+    # bits every 100 ms instead of every 20 ms).
+    assert 0.785 < r["drive_bus_load"][-1] < 0.79 and 0.56 < r["encoder_bus_load"][-1] < 0.58
     # What the gateway put on the bus, decoded by python-can.
     ids = {m.arbitration_id for m in lis.frames}
     assert {0x000, 0x080, 0x601, 0x602, 0x603, 0x201, 0x202, 0x203, 0x77E} <= ids
