@@ -14,12 +14,11 @@ path.
 import math
 
 import numpy as np
+import pinocchio as pin  # PyPI `pin`, pinned in tests/requirements.txt: a missing one fails
 import pytest
 from fmpy import simulate_fmu
 
 from conftest import VERSIONS, fmu_path
-
-pin = pytest.importorskip("pinocchio")
 
 H = 1e-3
 DEG = math.pi / 180.0

@@ -13,42 +13,18 @@ physics the controllers are designed for.
 Each run is 10 s at 1 ms of the generated `systems/exo-3dof-*.ssd` (about 20 FMU instances).
 """
 
-import csv
-import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import EXOCOSIM_BIN, FMU_DIR, ROOT
+from conftest import run_system
 
 STEP = 1e-3
 DEG = np.pi / 180
 
 
 def run(system, tmp_path, stop=10.0, start_values=()):
-    if not EXOCOSIM_BIN.exists():
-        pytest.fail(f"{EXOCOSIM_BIN} is missing: run `cargo build --release -p exocosim-cli`")
-    ssd = tmp_path / f"{system}.ssd"
-    text = (ROOT / "systems" / f"{system}.ssd").read_text()
-    ssd.write_text(text.replace("../target/fmus/fmi3", str(FMU_DIR / "fmi3")))
-    out = tmp_path / f"{system}.csv"
-    args = [str(EXOCOSIM_BIN), "run", str(ssd), "--step-size", str(STEP), "--stop-time", str(stop),
-            "-o", str(out)]
-    for sv in start_values:
-        args += ["--start-value", sv]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    with open(out, newline="") as f:
-        rows = list(csv.reader(f))
-    conv = {"true": 1.0, "false": 0.0}
-
-    def num(x):
-        try:
-            return float(x)
-        except ValueError:
-            return conv.get(x, np.nan)
-    data = np.array([[num(x) for x in row] for row in rows[1:]])
-    return {name: data[:, i] for i, name in enumerate(rows[0])}
+    return run_system(system, tmp_path, stop, STEP, start_values)[1]
 
 
 @pytest.mark.parametrize("path", ["abduction", "flexion"])

@@ -26,7 +26,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import EXOCOSIM_BIN, FMU_DIR, ROOT
+from conftest import EXOCOSIM_BIN, FMU_DIR, ROOT, run_system
 
 STEP = 1e-3
 DEG = np.pi / 180
@@ -38,30 +38,7 @@ BETA_2, K_2, J_DEFAULT = 15.0, 15.0, 0.2
 
 
 def run(system, tmp_path, stop, start_values=(), name=None):
-    if not EXOCOSIM_BIN.exists():
-        pytest.fail(f"{EXOCOSIM_BIN} is missing: run `cargo build --release -p exocosim-cli`")
-    name = name or system
-    ssd = tmp_path / f"{name}.ssd"
-    text = (ROOT / "systems" / f"{system}.ssd").read_text()
-    ssd.write_text(text.replace("../target/fmus/fmi3", str(FMU_DIR / "fmi3")))
-    out = tmp_path / f"{name}.csv"
-    args = [str(EXOCOSIM_BIN), "run", str(ssd), "--step-size", str(STEP), "--stop-time", str(stop),
-            "-o", str(out)]
-    for sv in start_values:
-        args += ["--start-value", sv]
-    r = subprocess.run(args, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    with open(out, newline="") as f:
-        rows = list(csv.reader(f))
-    conv = {"true": 1.0, "false": 0.0}
-
-    def num(x):
-        try:
-            return float(x)
-        except ValueError:
-            return conv.get(x, np.nan)
-    data = np.array([[num(x) for x in row] for row in rows[1:]])
-    return out, {n: data[:, i] for i, n in enumerate(rows[0])}
+    return run_system(system, tmp_path, stop, STEP, start_values, name)
 
 
 def to_trajectory_csv(run_csv, path_csv):

@@ -104,10 +104,10 @@ impl Observer for CsvObserver {
     }
 
     fn record(&mut self, time: f64, values: &[f64]) -> Result<(), ObserverError> {
-        self.pipe
-            .as_mut()
-            .expect("CsvObserver::start was called")
-            .record(time, values)
+        match self.pipe.as_mut() {
+            Some(pipe) => pipe.record(time, values),
+            None => Err(write_err(&self.path, "record called before start")),
+        }
     }
 
     fn finish(&mut self) -> Result<(), ObserverError> {

@@ -318,10 +318,10 @@ impl Observer for McapObserver {
     }
 
     fn record(&mut self, time: f64, values: &[f64]) -> Result<(), ObserverError> {
-        self.pipe
-            .as_mut()
-            .expect("McapObserver::start was called")
-            .record(time, values)
+        match self.pipe.as_mut() {
+            Some(pipe) => pipe.record(time, values),
+            None => Err(write_err(&self.path, "record called before start")),
+        }
     }
 
     fn finish(&mut self) -> Result<(), ObserverError> {
