@@ -5,8 +5,10 @@
 
 Runs `exocosim run systems/<system>.ssd` at 1 ms on one core (`taskset -c 0` when
 available) without output, and with CSV + MCAP of every output at every step, and prints
-the best-of-`repeat` real-time factor of each, with exocosim's own per-component report of
-the fastest run (doStep time per component and the master's share). Targets: ≥ 300×
+the best-of-`repeat` real-time factor of each (runs with `--no-profile`, so no clock is read
+around each doStep), then one profiled run without output: exocosim's own per-component
+report (doStep time per component and the master's share; the profiling adds two counter
+reads per FMU step, so its total is a little above the unprofiled run's). Targets: ≥ 300×
 without output, ≥ 100× with CSV + MCAP. Run it after `cargo xtask fmus` and `cargo build
 --release -p exocosim-cli`, on an otherwise idle machine.
 """
@@ -43,17 +45,24 @@ def main():
     pin = ["taskset", "-c", "0"] if shutil.which("taskset") else []
     base = [*pin, a.exocosim, "run", str(ROOT / "systems" / f"{a.system}.ssd"),
             "--step-size", str(a.step), "--stop-time", str(a.stop)]
+    outputs = ["-o", str(out / "run.csv"), "-o", str(out / "run.mcap")]
     cases = {
-        "no output": base,
-        "CSV + MCAP of every step": [*base, "-o", str(out / "run.csv"), "-o", str(out / "run.mcap")],
+        "no output": [*base, "--no-profile"],
+        "CSV only": [*base, "--no-profile", outputs[0], outputs[1]],
+        "MCAP only": [*base, "--no-profile", outputs[2], outputs[3]],
+        "CSV + MCAP of every step": [*base, "--no-profile", *outputs],
     }
     print(f"{a.system}: {round(a.stop / a.step)} steps of {a.step} s, one core, best of {a.repeat}")
+    rtf = {}
     for name, cmd in cases.items():
-        best = max((run(cmd) for _ in range(a.repeat)), key=lambda r: r[0])
-        print(f"  {name:26s} real-time factor {best[0]:8.1f}")
-        for line in best[1].splitlines():
-            if "doStep" in line or "master" in line:
-                print(f"      {line.strip()}")
+        rtf[name] = max(run(cmd)[0] for _ in range(a.repeat))
+        us = a.step / rtf[name] * 1e6
+        print(f"  {name:26s} real-time factor {rtf[name]:8.1f}   ({us:6.2f} µs per step)")
+    _, report = max((run(base) for _ in range(a.repeat)), key=lambda r: r[0])
+    print("  share per component (profiled run, no output):")
+    for line in report.splitlines():
+        if "doStep" in line or "master" in line or "real-time" in line:
+            print(f"      {line.strip()}")
 
 
 if __name__ == "__main__":

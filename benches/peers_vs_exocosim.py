@@ -15,6 +15,11 @@ Each is timed as a whole process (start-up, unpacking, instantiation, the run, t
 best of `repeat`; the peers' own in-process simulation time is printed too. The ratio is
 the faster peer's whole-process time over exocosim's. Run it after `cargo xtask fmus` and
 `cargo build --release -p exocosim-cli`, on an otherwise idle machine.
+
+The exoskeleton systems run too (`--system exo-3dof-viscous-elastic --step 5e-4 --stop 10`):
+their archive is flattened and the peers get the settled inputs for their first step
+(`interop_ssp.settled_inputs`; `tests/python/test_interop.py` says why). Jacobi needs
+0.5 ms there; at 1 ms the closed loop is unstable in every master.
 """
 
 import argparse
@@ -29,7 +34,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 TARGET = pathlib.Path(os.environ.get("EXOCOSIM_TARGET_DIR", ROOT / "target"))
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 
-from interop_ssp import ECOS, LIBCOSIM, pack  # noqa: E402
+from interop_ssp import ECOS, LIBCOSIM, pack, run_peer, settled_inputs  # noqa: E402
 
 
 def best(f, repeat):
@@ -53,6 +58,8 @@ def main():
     out = pathlib.Path(tempfile.mkdtemp())
     ssp = pack(ROOT / "systems" / f"{a.system}.ssd", TARGET / "fmus", a.version,
                out / f"{a.system}.ssp")
+    # Systems whose start is not all zeros need the settled inputs in the peers.
+    settle = settled_inputs(ssp, a.exocosim, a.step) if a.system.startswith("exo-") else None
 
     def peer(script, name):
         def run():
@@ -61,10 +68,7 @@ def main():
                 target.mkdir(exist_ok=True)
                 for f in target.iterdir():
                     f.unlink()
-            r = subprocess.run([sys.executable, "-c", script, str(ssp), str(a.step),
-                                str(a.stop), str(target)], capture_output=True, text=True,
-                               check=True)
-            return float(r.stdout.strip().splitlines()[-1])
+            return run_peer(script, ssp, a.step, a.stop, target, settle, timeout=None)
         return run
 
     def exocosim(algorithm):

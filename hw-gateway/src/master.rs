@@ -826,15 +826,100 @@ impl Gateway {
             && self.enc_last.iter().all(|&l| l == c)
     }
 
-    /// One communication cycle. `theta_ctrl[j]` is joint j's commanded angle \[rad\].
-    pub fn cycle(&mut self, theta_ctrl: &[f64], inputs: CycleInputs) {
+    /// The names of this cycle's expected frames that are not in (for error messages).
+    fn missing_frames(&self) -> Vec<String> {
+        let c = self.cycle_count;
+        let tpdo2_due = c.is_multiple_of(u64::from(self.config.tpdo2_every));
+        let mut v = Vec::new();
+        for d in &self.drives {
+            if d.last_tpdo1 != c {
+                v.push(format!(
+                    "TPDO1 0x{:03X} of node {}",
+                    0x180 + u16::from(d.node),
+                    d.node
+                ));
+            }
+            if tpdo2_due && d.last_tpdo2 != c {
+                v.push(format!(
+                    "TPDO2 0x{:03X} of node {}",
+                    0x280 + u16::from(d.node),
+                    d.node
+                ));
+            }
+        }
+        for (k, e) in self.config.layout.encoder.iter().enumerate() {
+            if self.enc_last[k] != c {
+                v.push(format!(
+                    "AksIM-2 joint {} {:?} 0x{:03X}",
+                    e.joint, e.side, e.can_id
+                ));
+            }
+        }
+        v
+    }
+
+    /// One SYNC exchange without set-points, for the end of initialization (the Gateway
+    /// FMU's `ExitInitializationMode`): SYNC, then every TPDO and encoder frame it
+    /// triggers, so the outputs a host reads at the start time are measured (link angle,
+    /// Δθ, sensed torque, drive state) instead of the zeros of a gateway that has not
+    /// cycled yet — an admittance controller's first step would otherwise see q = 0 and
+    /// Δθ = 0. No RPDO1 is sent: the drives keep their state and target, the CiA 402 walk
+    /// starts in the first [`Gateway::cycle`], which then knows each drive's state.
+    ///
+    /// There is no real-time deadline here: each exchange waits up to the SDO timeout for
+    /// its frames, and a lost frame gets up to three exchanges (each counts as a cycle,
+    /// so the cycle counter stays the SYNC counter the drives keep). Still incomplete
+    /// after three, it fails naming the frames that never came: a bench that cannot
+    /// deliver its encoder readings must not start.
+    pub fn initial_exchange(&mut self) -> Result<(), GatewayError> {
+        if !self.booted {
+            return Err(GatewayError::Boot(
+                "initial SYNC exchange before the boot".into(),
+            ));
+        }
+        const ATTEMPTS: usize = 3;
+        for _ in 0..ATTEMPTS {
+            let start = self.begin_cycle();
+            self.send(&sync_frame());
+            let deadline = start + self.config.sdo_timeout;
+            self.recv_all(deadline, &Gateway::complete);
+            self.finish_cycle();
+            if self.complete() {
+                return Ok(());
+            }
+        }
+        Err(GatewayError::Boot(format!(
+            "no complete SYNC exchange in {ATTEMPTS} tries ({:?} each) on {}: missing {}",
+            self.config.sdo_timeout,
+            self.drive_bus.describe(),
+            self.missing_frames().join(", ")
+        )))
+    }
+
+    /// Start a cycle: count it, take in whatever arrived since the last one (EMCY,
+    /// heartbeats, late frames) and send the gateway's heartbeat when it is due.
+    fn begin_cycle(&mut self) -> Instant {
         let start = Instant::now();
         self.cycle_count += 1;
         self.stats.cycle_rx = 0;
         self.stats.cycle_tx = 0;
-        let c = self.cycle_count;
-        // 1. Whatever arrived since the last cycle (EMCY, heartbeats, late frames).
         self.recv_all(start, &|_| true);
+        let hb = Duration::from_millis(u64::from(self.config.watchdog.gateway_heartbeat_ms));
+        if start.duration_since(self.last_gw_heartbeat) >= hb {
+            self.last_gw_heartbeat = start;
+            self.send(&nmt::heartbeat_frame(
+                self.config.gateway_node,
+                NmtState::Operational,
+            ));
+        }
+        start
+    }
+
+    /// One communication cycle. `theta_ctrl[j]` is joint j's commanded angle \[rad\].
+    pub fn cycle(&mut self, theta_ctrl: &[f64], inputs: CycleInputs) {
+        // 1. Count the cycle, take in what arrived since the last one, gateway heartbeat.
+        let start = self.begin_cycle();
+        let c = self.cycle_count;
         // 2. Inputs that stop or reset.
         if inputs.estop {
             self.latch(FaultKind::EStop);
@@ -848,16 +933,7 @@ impl Gateway {
                 d.emcy = None;
             }
         }
-        // 3. Gateway heartbeat.
-        let hb = Duration::from_millis(u64::from(self.config.watchdog.gateway_heartbeat_ms));
-        if start.duration_since(self.last_gw_heartbeat) >= hb {
-            self.last_gw_heartbeat = start;
-            self.send(&nmt::heartbeat_frame(
-                self.config.gateway_node,
-                NmtState::Operational,
-            ));
-        }
-        // 4. RPDO1 per drive, then SYNC.
+        // 3. RPDO1 per drive, then SYNC.
         let dt = self.config.cycle;
         for i in 0..self.drives.len() {
             let j = &self.config.joints[i];
@@ -913,10 +989,16 @@ impl Gateway {
             self.send(&f);
         }
         self.send(&sync_frame());
-        // 5. Collect until complete or the deadline.
+        // 4. Collect until complete or the deadline.
         let deadline = start + Duration::from_secs_f64(dt * self.config.deadline_fraction);
         self.recv_all(deadline, &Gateway::complete);
-        // 6. Watchdogs and outputs.
+        // 5. Watchdogs and outputs.
+        self.finish_cycle();
+    }
+
+    /// End a cycle on what came in: the watchdogs, the outputs, the frame statistics.
+    fn finish_cycle(&mut self) {
+        let c = self.cycle_count;
         let mut missing = 0;
         let wd = self.config.watchdog.clone();
         let hb_timeout = Duration::from_millis(3 * u64::from(wd.drive_heartbeat_ms));

@@ -110,7 +110,10 @@ fn observers(c: &mut Criterion) {
         "making the rows",
         start.elapsed().as_secs_f64() * 1e6 / 120_000.0
     );
-    for (name, make) in &cases {
+    // EXOCOSIM_BENCH_ONLY=mcap-zstd (say) runs only the direct figures of matching cases,
+    // for profiling one writer.
+    let only = std::env::var("EXOCOSIM_BENCH_ONLY").unwrap_or_default();
+    for (name, make) in cases.iter().filter(|(n, _)| n.contains(only.as_str())) {
         let rows = 120_000;
         let cpu0 = process_cpu();
         let t = time_rows(make.as_ref(), rows);

@@ -54,14 +54,17 @@ fn overhead(c: &mut Criterion) {
                 group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
                     b.iter_custom(|iters| time_steps(&mut exec, iters));
                 });
-                // A direct figure for the report, independent of criterion's statistics.
-                let steps = (2_000_000 / n as u64).max(10_000);
-                let t = time_steps(&mut exec, steps);
-                summary.push((
-                    name.clone(),
-                    n,
-                    t.as_nanos() as f64 / (steps * n as u64) as f64,
-                ));
+                // A direct figure for the report, independent of criterion's statistics:
+                // the fastest of 20 batches, since on a shared machine a mean carries the
+                // other processes' load and the minimum is what a step costs.
+                let steps = (100_000 / n as u64).max(1_000);
+                let ns = (0..20)
+                    .map(|_| {
+                        let t = time_steps(&mut exec, steps);
+                        t.as_nanos() as f64 / (steps * n as u64) as f64
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                summary.push((name.clone(), n, ns));
             }
             group.finish();
         }

@@ -329,3 +329,53 @@ fn log_message_callback_reaches_tracing_with_instance_environment() {
     assert!(line.contains("category=\"logStatusDiscard\""), "{line}");
     assert!(line.contains("WARN"), "{line}");
 }
+
+/// After `fmi3ExitInitializationMode` returns Error the FMU is in its Error state, where
+/// the standard allows no `fmi3Terminate`: neither an explicit `terminate` nor dropping
+/// the instance may call it (the test FMU logs an error if it is called there). A Reset
+/// leaves the Error state, after which Terminate is called again.
+#[test]
+fn no_terminate_in_the_error_state_after_a_failed_exit_initialization() {
+    let captured = Captured::default();
+    let writer = captured.clone();
+    let subscriber = tracing_subscriber::fmt()
+        .with_writer(move || writer.clone())
+        .with_ansi(false)
+        .with_max_level(tracing::Level::TRACE)
+        .finish();
+    let fmu = load("CounterFailsInit");
+    tracing::subscriber::with_default(subscriber, || {
+        let mut inst = fmu.instantiate("failing", false).unwrap();
+        inst.enter_initialization_mode(0.0, Some(1.0), None)
+            .unwrap();
+        let err = inst.exit_initialization_mode().unwrap_err().to_string();
+        assert!(
+            err.contains("failing: fmi3ExitInitializationMode returned fmi3Error"),
+            "{err}"
+        );
+        let err = inst.terminate().unwrap_err().to_string();
+        assert!(
+            err.contains("fmi3Terminate: not called, the FMU is in its Error state"),
+            "{err}"
+        );
+        drop(inst);
+
+        let mut inst = fmu.instantiate("recovered", false).unwrap();
+        inst.enter_initialization_mode(0.0, Some(1.0), None)
+            .unwrap();
+        assert!(inst.exit_initialization_mode().is_err());
+        inst.reset().unwrap();
+        inst.enter_initialization_mode(0.0, Some(1.0), None)
+            .unwrap();
+        inst.terminate().unwrap();
+    });
+    let text = String::from_utf8(captured.0.lock().unwrap().clone()).unwrap();
+    assert!(
+        text.contains("fmi3ExitInitializationMode: refused (test build)"),
+        "the FMU's own error message did not arrive:\n{text}"
+    );
+    assert!(
+        !text.contains("Terminate called in the Error state"),
+        "Terminate was called in the Error state:\n{text}"
+    );
+}

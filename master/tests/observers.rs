@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+mod mcap_support;
+
 use exocosim::model_description::ValueKind;
 use exocosim::observer::{
     CsvObserver, Layout, LoggedVariable, McapCompression, McapObserver, Observer, Overwrite,
@@ -45,7 +47,8 @@ fn write_mcap(path: &Path, n: usize, obs: McapObserver) {
     assert!(path.exists());
 }
 
-/// Every message through the indexed (summary-driven) reader, as (topic, log time, JSON).
+/// Every message through the indexed (summary-driven) reader, as (topic, log time, decoded
+/// message).
 fn indexed_messages(bytes: &[u8]) -> Vec<(String, u64, serde_json::Value)> {
     let summary = mcap::Summary::read(bytes)
         .expect("summary readable")
@@ -57,7 +60,7 @@ fn indexed_messages(bytes: &[u8]) -> Vec<(String, u64, serde_json::Value)> {
             out.push((
                 m.channel.topic.clone(),
                 m.log_time,
-                serde_json::from_slice(&m.data).unwrap(),
+                mcap_support::decode(&m),
             ));
         }
     }
@@ -105,6 +108,138 @@ fn mcap_chunks_are_zstd_compressed_and_much_smaller_than_uncompressed() {
     assert_eq!(arm[1234].2["q1"].as_f64().unwrap(), v[0]);
     let ctl: Vec<_> = a.iter().filter(|m| m.0 == "ctl").collect();
     assert_eq!(ctl[1233].2["on"], serde_json::Value::Bool(true));
+    assert_eq!(ctl[1233].2["time"].as_f64().unwrap(), row(1233).0);
+}
+
+/// Reads `bytes` start to end with every CRC check of the `mcap` crate's linear reader on
+/// (chunks, data section, summary section) and parses each record; the records by opcode.
+fn validated_records(bytes: &[u8]) -> std::collections::BTreeMap<u8, usize> {
+    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let options = LinearReaderOptions::default()
+        .with_validate_chunk_crcs(true)
+        .with_validate_data_section_crc(true)
+        .with_validate_summary_section_crc(true)
+        .with_emit_chunks(true);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    let mut counts = std::collections::BTreeMap::new();
+    while let Some(event) = reader.next_event() {
+        match event.expect("a valid MCAP record") {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { opcode, data } => {
+                mcap::parse_record(opcode, data).expect("a parsable record");
+                *counts.entry(opcode).or_insert(0) += 1;
+            }
+        }
+    }
+    counts
+}
+
+#[test]
+fn every_crc_and_index_of_the_written_file_checks_out() {
+    let dir = tempfile::tempdir().unwrap();
+    for compression in [
+        McapCompression::Zstd,
+        McapCompression::Lz4,
+        McapCompression::None,
+    ] {
+        let path = dir.path().join(format!("{compression:?}.mcap"));
+        let n = 30_000;
+        write_mcap(
+            &path,
+            n,
+            McapObserver::new(&path).with_compression(compression),
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        let records = validated_records(&bytes);
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let chunks = summary.chunk_indexes.len();
+        assert!(chunks > 1, "{compression:?}: {chunks} chunks");
+        // Chunks (0x06), one message index per channel per chunk (0x07), one chunk index
+        // each (0x08); schemas and channels in the data section and again in the summary.
+        assert_eq!(records[&0x06], chunks);
+        assert_eq!(records[&0x07], 2 * chunks);
+        assert_eq!(records[&0x08], chunks);
+        assert_eq!((records[&0x03], records[&0x04]), (4, 4));
+        let stats = summary.stats.as_ref().unwrap();
+        assert_eq!(stats.message_count, 2 * n as u64);
+        assert_eq!(stats.chunk_count as usize, chunks);
+        assert_eq!(stats.message_end_time, (row(n - 1).0 * 1e9).round() as u64);
+        // The message indexes point at the messages of their chunk, in order.
+        for index in &summary.chunk_indexes {
+            let indexes = summary.read_message_indexes(&bytes, index).unwrap();
+            let streamed: Vec<_> = summary
+                .stream_chunk(&bytes, index)
+                .unwrap()
+                .map(Result::unwrap)
+                .collect();
+            let listed: usize = indexes.values().map(Vec::len).sum();
+            assert_eq!(listed, streamed.len());
+            for (channel, entries) in &indexes {
+                // First, middle and last (each look-up decompresses the chunk again).
+                let picks = [0, entries.len() / 2, entries.len() - 1];
+                for e in picks.iter().map(|&i| &entries[i]) {
+                    let m = summary.seek_message(&bytes, index, e).unwrap();
+                    assert_eq!(m.channel.id, channel.id);
+                    assert_eq!(m.log_time, e.log_time);
+                }
+            }
+        }
+        assert_eq!(indexed_messages(&bytes).len(), 2 * n);
+    }
+}
+
+#[test]
+fn component_channels_are_ros2_messages_named_after_the_variables() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("names.mcap");
+    let var = |component, name: &str, kind, slot| LoggedVariable {
+        component,
+        name: name.into(),
+        kind,
+        slot,
+    };
+    // Names that are not ROS 2 field names, one clash, an integer; a nested component.
+    let layout = Layout {
+        components: vec!["joint1.motor".into()],
+        variables: vec![
+            var(0, "J11", ValueKind::Real, 0),
+            var(0, "j11", ValueKind::Real, 1),
+            var(0, "der(x)", ValueKind::Real, 2),
+            var(0, "ticks", ValueKind::Integer, 3),
+            var(0, "on", ValueKind::Boolean, 4),
+        ],
+    };
+    let mut obs = McapObserver::new(&path);
+    obs.start(&layout).unwrap();
+    let values = [0.25, -1e-300, f64::MAX, -7.0, 1.0];
+    obs.record(0.5, &values).unwrap();
+    obs.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let ch = summary.channels.values().next().unwrap();
+    assert_eq!(ch.topic, "joint1.motor");
+    assert_eq!(ch.message_encoding, "cdr");
+    let schema = ch.schema.as_ref().unwrap();
+    assert_eq!(schema.name, "exocosim_msgs/msg/Joint1Motor");
+    assert_eq!(schema.encoding, "ros2msg");
+    let names: Vec<String> = serde_json::from_str(&ch.metadata["variables"]).unwrap();
+    assert_eq!(names, ["J11", "j11", "der(x)", "ticks", "on"]);
+    let msgs = indexed_messages(&bytes);
+    let m = &msgs[0].2;
+    let fields: Vec<&String> = m.as_object().unwrap().keys().collect();
+    assert_eq!(fields.len(), 6);
+    assert_eq!(m["time"].as_f64().unwrap(), 0.5);
+    assert_eq!(m["j11"].as_f64().unwrap(), 0.25);
+    assert_eq!(m["j11_2"].as_f64().unwrap(), -1e-300);
+    assert_eq!(m["der_x"].as_f64().unwrap(), f64::MAX);
+    assert_eq!(m["ticks"].as_i64().unwrap(), -7);
+    assert_eq!(m["on"], serde_json::Value::Bool(true));
 }
 
 /// Messages a streaming reader gets from a possibly truncated file.
@@ -349,6 +484,12 @@ fn result_files_refuse_inputs_duplicates_and_unwritable_places_before_the_run() 
     }
 }
 
+const SPEC_FRAMES: &str = r#"
+[[frames]]
+name = "link1"
+revolute = { axis = [0, 0, 1], angle = "arm.q1" }
+"#;
+
 #[test]
 fn the_foxglove_view_writes_frames_scene_joint_states_and_signals() {
     let dir = tempfile::tempdir().unwrap();
@@ -399,15 +540,31 @@ fn the_foxglove_view_writes_frames_scene_joint_states_and_signals() {
         )
     );
     assert_eq!(schema_of("/scene").0, "foxglove.SceneUpdate");
-    assert_eq!(schema_of("/arm/joint_states").0, "exocosim.JointStates");
+    assert_eq!(
+        schema_of("/arm/joint_states"),
+        (
+            "sensor_msgs/msg/JointState".into(),
+            "ros2msg".into(),
+            "cdr".into()
+        )
+    );
+    assert_eq!(
+        schema_of("/ctl"),
+        (
+            "exocosim_msgs/msg/Ctl".into(),
+            "ros2msg".into(),
+            "cdr".into()
+        )
+    );
     let msgs = indexed_messages(&bytes);
     let on = |topic: &str| -> Vec<&serde_json::Value> {
         msgs.iter().filter(|m| m.0 == topic).map(|m| &m.2).collect()
     };
+    // Frames every 10 ms (the default frame_period) of the 1 ms rows.
     let tf = on("/tf");
-    assert_eq!(tf.len(), 100);
-    let (t, v) = row(42);
-    let m = tf[42];
+    assert_eq!(tf.len(), 10);
+    let (t, v) = row(40);
+    let m = tf[4];
     assert_eq!(m["transforms"][0]["parent_frame_id"], "world");
     assert_eq!(m["transforms"][1]["parent_frame_id"], "link1");
     assert_eq!(m["transforms"][1]["child_frame_id"], "link2");
@@ -424,14 +581,44 @@ fn the_foxglove_view_writes_frames_scene_joint_states_and_signals() {
     assert_eq!(entity["frame_id"], "link1");
     assert_eq!(entity["frame_locked"], true);
     assert_eq!(entity["cylinders"][0]["size"]["z"], 0.3);
-    // Joint states and signals.
+    // Each scene carries its own log time as the entities' timestamp.
+    for (_, log_time, m) in msgs.iter().filter(|m| m.0 == "/scene") {
+        let stamp = &m["entities"][0]["timestamp"];
+        let ns = stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nsec"].as_u64().unwrap();
+        assert_eq!(ns, *log_time);
+    }
+    // Joint states and signals, at every row.
     let js = on("/arm/joint_states");
+    assert_eq!(js.len(), 100);
+    let (t, v) = row(42);
     assert_eq!(js[42]["name"], serde_json::json!(["j1", "j2"]));
     assert_eq!(js[42]["position"][1].as_f64().unwrap(), v[1]);
-    assert!(js[42]["velocity"][0].is_null());
+    assert_eq!(
+        js[42]["velocity"],
+        serde_json::json!([]),
+        "none mapped: empty"
+    );
+    let ns = (t * 1e9).round() as u64;
+    assert_eq!(js[42]["header"]["stamp"]["nanosec"], ns % 1_000_000_000);
     let sig = on("/ctl");
     assert_eq!(sig[42]["q1"].as_f64().unwrap(), v[0]);
     assert_eq!(sig[42]["enabled"].as_f64().unwrap(), v[2]);
+    assert_eq!(sig[42]["timestamp"]["nanosec"], ns % 1_000_000_000);
+
+    // A slower frame_period; a field name ROS 2 does not allow is refused, naming it.
+    let slow: ViewSpec = toml::from_str(&format!("frame_period = 0.025\n{}", SPEC_FRAMES)).unwrap();
+    let p = dir.path().join("slow.mcap");
+    write_mcap(&p, 100, McapObserver::new(&p).with_view(slow));
+    let n = indexed_messages(&std::fs::read(&p).unwrap())
+        .iter()
+        .filter(|m| m.0 == "/tf")
+        .count();
+    assert_eq!(n, 4, "at 0, 25, 50 and 75 ms");
+    let bad: ViewSpec =
+        toml::from_str("[[signals]]\ntopic = \"/s\"\nfields = { Q1 = \"arm.q1\" }").unwrap();
+    let mut obs = McapObserver::new(&dir.path().join("bad.mcap")).with_view(bad);
+    let e = obs.start(&layout()).unwrap_err().to_string();
+    assert!(e.contains("'Q1'") && e.contains("ROS 2 field name"), "{e}");
 
     // A view naming a variable that is not recorded fails at start, naming it.
     let bad: ViewSpec = toml::from_str(
@@ -441,4 +628,65 @@ fn the_foxglove_view_writes_frames_scene_joint_states_and_signals() {
     let mut obs = McapObserver::new(&dir.path().join("bad.mcap")).with_view(bad);
     let e = obs.start(&layout()).unwrap_err().to_string();
     assert!(e.contains("arm.q7") && e.contains("frame 'x'"), "{e}");
+}
+
+#[test]
+fn csv_cells_read_back_bit_for_bit_at_every_length_and_repeat() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("extremes.csv");
+    let extremes = [
+        -2.2250738585072014e-308, // the longest cell, 24 bytes
+        f64::MIN_POSITIVE,
+        5e-324,
+        -f64::MAX,
+        1e-7,
+        -0.0,
+        1.5e300,
+        0.1 + 0.2,
+    ];
+    let var = |slot: usize, kind| LoggedVariable {
+        component: 0,
+        name: format!("v{slot}"),
+        kind,
+        slot,
+    };
+    let layout = Layout {
+        components: vec!["c".into()],
+        variables: vec![
+            var(0, ValueKind::Real),
+            var(1, ValueKind::Real),
+            var(2, ValueKind::Integer),
+        ],
+    };
+    let mut obs = CsvObserver::new(&path);
+    obs.start(&layout).unwrap();
+    let mut expect = Vec::new();
+    // Each extreme twice in a row (the second is the cached text) and after another value.
+    for (i, &x) in extremes.iter().chain(&extremes).enumerate() {
+        for _ in 0..2 {
+            let values = [x, extremes[(i + 3) % extremes.len()], i64::MIN as f64];
+            obs.record(i as f64, &values).unwrap();
+            expect.push(values);
+        }
+    }
+    obs.record(99.0, &[f64::NAN, f64::NEG_INFINITY, 7.0])
+        .unwrap();
+    obs.finish().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "time,c.v0,c.v1,c.v2");
+    for (line, values) in lines[1..].iter().zip(&expect) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), 4, "{line}");
+        for (cell, v) in cells[1..3].iter().zip(values) {
+            assert_eq!(
+                cell.parse::<f64>().unwrap().to_bits(),
+                v.to_bits(),
+                "{line}"
+            );
+        }
+        assert_eq!(cells[3], "-9223372036854775808");
+    }
+    assert_eq!(*lines.last().unwrap(), "99.0,nan,-inf,7");
+    assert_eq!(lines.len(), 1 + expect.len() + 1);
 }

@@ -1,6 +1,8 @@
 //! Scenarios, input signals and result files (CSV/MCAP round trips, truncated MCAP); the
 //! command line is tested in the `exocosim-cli` crate.
 
+mod mcap_support;
+
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -271,24 +273,24 @@ fn csv_and_mcap_results_round_trip() {
         }
     }
 
-    // MCAP: one channel per component, jsonschema + json, log time = sim time in ns.
+    // MCAP: one channel per component, ros2msg + CDR, log time = sim time in ns.
     let bytes = std::fs::read(&mcap_path).unwrap();
     let summary = mcap::Summary::read(&bytes)
         .unwrap()
         .expect("summary section");
     assert_eq!(summary.channels.len(), 3);
-    let mut per_topic: HashMap<String, Vec<(u64, String)>> = HashMap::new();
+    let mut per_topic: HashMap<String, Vec<(u64, serde_json::Value)>> = HashMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        assert_eq!(m.channel.message_encoding, "json");
+        assert_eq!(m.channel.message_encoding, "cdr");
         let schema = m.channel.schema.as_ref().unwrap();
-        assert_eq!(schema.encoding, "jsonschema");
-        let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
-        assert_eq!(schema["properties"]["time"]["type"], "number");
+        assert_eq!(schema.encoding, "ros2msg");
+        let text = std::str::from_utf8(&schema.data).unwrap();
+        assert!(text.contains("\nfloat64 time\n"), "{text}");
         per_topic
             .entry(m.channel.topic.clone())
             .or_default()
-            .push((m.log_time, String::from_utf8(m.data.to_vec()).unwrap()));
+            .push((m.log_time, mcap_support::decode(&m)));
     }
     let mut topics: Vec<&String> = per_topic.keys().collect();
     topics.sort();
@@ -297,22 +299,13 @@ fn csv_and_mcap_results_round_trip() {
     let count = mem.column("n.count").unwrap();
     for (i, (log_time, msg)) in per_topic["a"].iter().enumerate() {
         assert_eq!(*log_time, (mem.times[i] * 1e9).round() as u64);
-        // serde_json's default float parser may be 1 ulp off; std's is exact.
-        assert_eq!(exact(msg, "time"), mem.times[i]);
-        assert_eq!(exact(msg, "y"), ya[i]);
+        // The values' own bits: exactly what was recorded.
+        assert_eq!(msg["time"].as_f64().unwrap(), mem.times[i]);
+        assert_eq!(msg["y"].as_f64().unwrap(), ya[i]);
     }
-    let last: serde_json::Value = serde_json::from_str(&per_topic["n"][20].1).unwrap();
+    let last = &per_topic["n"][20].1;
     assert_eq!(last["count"].as_i64().unwrap(), count[20] as i64);
     assert_eq!(last["count"].as_i64().unwrap(), 100);
-}
-
-/// The number written for `key` in a flat JSON object, parsed exactly (serde_json's
-/// default float parser may be 1 ulp off; std's is correctly rounded).
-fn exact(json: &str, key: &str) -> f64 {
-    let _: serde_json::Value = serde_json::from_str(json).expect("valid JSON");
-    let start = json.find(&format!("\"{key}\":")).expect("key present") + key.len() + 3;
-    let end = json[start..].find([',', '}']).unwrap() + start;
-    json[start..end].parse().unwrap()
 }
 
 fn layout_one() -> Layout {
@@ -345,10 +338,7 @@ fn unfinished_mcap_is_readable_up_to_the_last_flush() {
         let mut out = Vec::new();
         for m in mcap::MessageStream::new_with_options(buf, opts).unwrap() {
             match m {
-                Ok(m) => {
-                    let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-                    out.push(v["x"].as_f64().unwrap());
-                }
+                Ok(m) => out.push(mcap_support::decode(&m)["x"].as_f64().unwrap()),
                 Err(_) => break,
             }
         }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ArmDynamics" guid="{exocosim-ArmDynamics-0.1.0-1}" description="Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ArmDynamics" guid="{exocosim-ArmDynamics-0.1.0-2}" description="Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ArmDynamics" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -358,8 +358,16 @@
       <Real unit="N.m.s/rad" start="20.0"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="internal_step" valueReference="112" description="Fixed internal RK4 step (default 0.25 ms)" causality="parameter" variability="fixed">
+    <ScalarVariable name="internal_step" valueReference="112" description="RK4 step near and in stop contact (default 0.25 ms)" causality="parameter" variability="fixed">
       <Real unit="s" start="0.00025"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="free_step" valueReference="116" description="RK4 step while every joint is clear of its stops (default 1 ms)" causality="parameter" variability="fixed">
+      <Real unit="s" start="0.001"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="max_step_angle" valueReference="117" description="Largest joint rotation per RK4 substep (default 0.01 rad)" causality="parameter" variability="fixed">
+      <Real unit="rad" start="0.01"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -17,6 +17,15 @@
     <Unit name="A">
       <BaseUnit A="1"/>
     </Unit>
+    <Unit name="A.s/rad">
+      <BaseUnit s="1" A="1" rad="-1"/>
+    </Unit>
+    <Unit name="A/rad">
+      <BaseUnit A="1" rad="-1"/>
+    </Unit>
+    <Unit name="A.s2/rad">
+      <BaseUnit s="2" A="1" rad="-1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="DriveMotor" description="Motor behind the drive: increments per revolution and default gains">
@@ -156,15 +165,15 @@
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="position_kd" valueReference="112" description="PID derivative gain [A.s/rad] (structure = pid only); default 0" causality="parameter" variability="fixed">
-      <Real start="0.0"/>
+      <Real unit="A.s/rad" start="0.0"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="velocity_kp" valueReference="113" description="Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64" causality="parameter" variability="fixed">
-      <Real start="32.0"/>
+      <Real unit="A.s/rad" start="32.0"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="velocity_ki" valueReference="114" description="Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384" causality="parameter" variability="fixed">
-      <Real start="192.0"/>
+      <Real unit="A/rad" start="192.0"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="velocity_feedforward" valueReference="115" description="Velocity feed-forward factor (1 = target rate)" causality="parameter" variability="fixed">
@@ -172,7 +181,7 @@
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="acceleration_feedforward" valueReference="116" description="Acceleration feed-forward [A.s2/rad]; default 0" causality="parameter" variability="fixed">
-      <Real start="0.0"/>
+      <Real unit="A.s2/rad" start="0.0"/>
     </ScalarVariable>
     <!-- index 30 -->
     <ScalarVariable name="current_limit" valueReference="117" description="Output current limit; default twice the motor&apos;s nominal current (EC45 8 A, EC90 12 A)" causality="parameter" variability="fixed">

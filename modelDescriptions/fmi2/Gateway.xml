@@ -24,6 +24,10 @@
     <Unit name="N.m/rad">
       <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
     </Unit>
+    <Unit name="bit/s">
+      <BaseUnit s="-1"/>
+      <DisplayUnit name="kbit/s" factor="0.001"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
@@ -77,7 +81,7 @@
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="drive_state_1" valueReference="109" description="CiA 402 state: 0 not ready, 1 switch on disabled, 2 ready to switch on, 3 switched on, 4 operation enabled, 5 quick stop active, 6 fault reaction active, 7 fault, -1 unknown" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="-1" max="7"/>
     </ScalarVariable>
     <!-- index 12 -->
     <ScalarVariable name="target_position_1" valueReference="110" description="Target sent to the drive this cycle (after clamping and rate limiting)" causality="output" variability="continuous">
@@ -133,7 +137,7 @@
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="drive_state_2" valueReference="209" description="CiA 402 state: 0 not ready, 1 switch on disabled, 2 ready to switch on, 3 switched on, 4 operation enabled, 5 quick stop active, 6 fault reaction active, 7 fault, -1 unknown" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="-1" max="7"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="target_position_2" valueReference="210" description="Target sent to the drive this cycle (after clamping and rate limiting)" causality="output" variability="continuous">
@@ -189,7 +193,7 @@
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="drive_state_3" valueReference="309" description="CiA 402 state: 0 not ready, 1 switch on disabled, 2 ready to switch on, 3 switched on, 4 operation enabled, 5 quick stop active, 6 fault reaction active, 7 fault, -1 unknown" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="-1" max="7"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="target_position_3" valueReference="310" description="Target sent to the drive this cycle (after clamping and rate limiting)" causality="output" variability="continuous">
@@ -225,7 +229,7 @@
     </ScalarVariable>
     <!-- index 48 -->
     <ScalarVariable name="fault_code" valueReference="11" description="Latched fault: EPOS4 EMCY code, or 1 e-stop, 2 TPDO missing, 3 encoder frame missing, 4 heartbeat lost, 5 unexpected boot-up, 6 drive fault, 7 encoder error, 8 spring torque, 9 position mismatch, 10 outside stops, 11 transport" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="0" max="65535"/>
     </ScalarVariable>
     <!-- index 49 -->
     <ScalarVariable name="fault_text" valueReference="12" description="The latched fault in words" causality="output" variability="discrete">
@@ -233,19 +237,19 @@
     </ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="frames_rx" valueReference="13" description="Frames received in the last cycle" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 51 -->
     <ScalarVariable name="frames_tx" valueReference="14" description="Frames sent in the last cycle" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 52 -->
     <ScalarVariable name="frames_missing" valueReference="15" description="Expected frames not in by the deadline in the last cycle" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 53 -->
     <ScalarVariable name="missed_deadlines" valueReference="16" description="Cycles with missing frames since start" causality="output" variability="discrete">
-      <Integer/>
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="drive_bus_load" valueReference="17" description="Worst-case load of the drive bus (0..1)" causality="output" variability="continuous">
@@ -273,7 +277,7 @@
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="joints" valueReference="24" description="Number of joints (1..3)" causality="parameter" variability="fixed">
-      <Integer start="3"/>
+      <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable name="margin" valueReference="25" description="Targets stay this far inside the stops" causality="parameter" variability="fixed">
@@ -297,19 +301,19 @@
     </ScalarVariable>
     <!-- index 66 -->
     <ScalarVariable name="tpdo_missing_cycles" valueReference="30" description="Quick stop when a TPDO is missing for more cycles (1..1000)" causality="parameter" variability="fixed">
-      <Integer start="3"/>
+      <Integer min="1" max="1000" start="3"/>
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="encoder_missing_cycles" valueReference="31" description="Quick stop when an encoder frame is missing for more cycles (1..1000)" causality="parameter" variability="fixed">
-      <Integer start="3"/>
+      <Integer min="1" max="1000" start="3"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="drive_bitrate" valueReference="32" description="Drive bus bitrate [bit/s] (bus-load budget)" causality="parameter" variability="fixed">
-      <Real start="1000000.0"/>
+    <ScalarVariable name="drive_bitrate" valueReference="32" description="Drive bus bitrate (bus-load budget; classic CAN 10 kbit/s .. 1 Mbit/s)" causality="parameter" variability="fixed">
+      <Real unit="bit/s" min="10000.0" max="1000000.0" start="1000000.0"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="encoder_bitrate" valueReference="33" description="Encoder bus bitrate [bit/s]" causality="parameter" variability="fixed">
-      <Real start="1000000.0"/>
+    <ScalarVariable name="encoder_bitrate" valueReference="33" description="Encoder bus bitrate (classic CAN 10 kbit/s .. 1 Mbit/s)" causality="parameter" variability="fixed">
+      <Real unit="bit/s" min="10000.0" max="1000000.0" start="1000000.0"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="busload_threshold" valueReference="34" description="Refuse to start above this worst-case bus load" causality="parameter" variability="fixed">
@@ -317,11 +321,11 @@
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="rpdo_deadline_ms" valueReference="36" description="RPDO deadline written to the drives&apos; 0x1400:05 [ms] (1..60000): a drive without set-points for longer faults with 0x8250" causality="parameter" variability="fixed">
-      <Integer start="20"/>
+      <Integer min="1" max="60000" start="20"/>
     </ScalarVariable>
     <!-- index 72 -->
     <ScalarVariable name="heartbeat_ms" valueReference="37" description="Heartbeat period of the drives (0x1017) and of the gateway (consumed by the drives, 0x1016) [ms] (1..10000); a heartbeat is lost after 3 periods" causality="parameter" variability="fixed">
-      <Integer start="20"/>
+      <Integer min="1" max="10000" start="20"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="cycle" valueReference="35" description="CANopen cycle = SYNC period = interpolation period; the communication step must equal it" causality="parameter" variability="fixed">

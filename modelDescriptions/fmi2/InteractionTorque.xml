@@ -10,6 +10,9 @@
       <BaseUnit kg="1" m="2" s="-2"/>
       <DisplayUnit name="mN.m" factor="1000.0"/>
     </Unit>
+    <Unit name="N.m.s">
+      <BaseUnit kg="1" m="2" s="-1"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events (mode changes, warnings raised by the model)"/>
@@ -31,7 +34,7 @@
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="impulse_1" valueReference="4" description="Impulse of the push on joint 1 [N.m.s]" causality="output" variability="continuous">
-      <Real/>
+      <Real unit="N.m.s"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="push_start_1" valueReference="110" description="Start of the push on joint 1" causality="parameter" variability="fixed">
@@ -55,7 +58,7 @@
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="impulse_2" valueReference="5" description="Impulse of the push on joint 2 [N.m.s]" causality="output" variability="continuous">
-      <Real/>
+      <Real unit="N.m.s"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="push_start_2" valueReference="111" description="Start of the push on joint 2" causality="parameter" variability="fixed">
@@ -79,7 +82,7 @@
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="impulse_3" valueReference="6" description="Impulse of the push on joint 3 [N.m.s]" causality="output" variability="continuous">
-      <Real/>
+      <Real unit="N.m.s"/>
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="push_start_3" valueReference="112" description="Start of the push on joint 3" causality="parameter" variability="fixed">

@@ -217,7 +217,7 @@
       <Real unit="s" start="20.0"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="internal_step" valueReference="116" description="Fixed internal RK4 step" causality="parameter" variability="fixed">
+    <ScalarVariable name="internal_step" valueReference="116" description="RK4 step where the exact step does not apply (supply switching within a step)" causality="parameter" variability="fixed">
       <Real unit="s" start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>

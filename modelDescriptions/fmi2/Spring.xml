@@ -119,7 +119,7 @@
     </ScalarVariable>
     <!-- index 16 -->
     <ScalarVariable name="encoder_bits" valueReference="120" description="AksIM-2 resolution in bits (preset: 18 on EC90 springs, 20 on EC45 ones)" causality="parameter" variability="fixed">
-      <Integer start="20"/>
+      <Integer min="8" max="24" start="20"/>
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="load_encoder_mounting" valueReference="121" description="Mounting of the load-side encoder (preset: parallel on EC90, specular on EC45)" causality="parameter" variability="fixed">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ArmDynamics" instantiationToken="{exocosim-ArmDynamics-0.1.0-1}" description="Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="ArmDynamics" instantiationToken="{exocosim-ArmDynamics-0.1.0-2}" description="Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops" generationTool="exocosim fmu-export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="ArmDynamics" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" canBeInstantiatedOnlyOncePerProcess="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -133,7 +133,9 @@
     <Enumeration name="chain" valueReference="100" description="Built-in chain; body defaults and stops come from it" causality="parameter" variability="fixed" declaredType="ChainSelect" start="3"/>
     <Float64 name="stop_stiffness" valueReference="110" description="Stiffness of the mechanical stops (default 2e4)" causality="parameter" variability="fixed" unit="N.m/rad" start="20000.0"/>
     <Float64 name="stop_damping" valueReference="111" description="Damping of the stops while in contact (default 20)" causality="parameter" variability="fixed" unit="N.m.s/rad" start="20.0"/>
-    <Float64 name="internal_step" valueReference="112" description="Fixed internal RK4 step (default 0.25 ms)" causality="parameter" variability="fixed" unit="s" start="0.00025"/>
+    <Float64 name="internal_step" valueReference="112" description="RK4 step near and in stop contact (default 0.25 ms)" causality="parameter" variability="fixed" unit="s" start="0.00025"/>
+    <Float64 name="free_step" valueReference="116" description="RK4 step while every joint is clear of its stops (default 1 ms)" causality="parameter" variability="fixed" unit="s" start="0.001"/>
+    <Float64 name="max_step_angle" valueReference="117" description="Largest joint rotation per RK4 substep (default 0.01 rad)" causality="parameter" variability="fixed" unit="rad" start="0.01"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies=""/>

@@ -17,6 +17,15 @@
     <Unit name="A">
       <BaseUnit A="1"/>
     </Unit>
+    <Unit name="A.s/rad">
+      <BaseUnit s="1" A="1" rad="-1"/>
+    </Unit>
+    <Unit name="A/rad">
+      <BaseUnit A="1" rad="-1"/>
+    </Unit>
+    <Unit name="A.s2/rad">
+      <BaseUnit s="2" A="1" rad="-1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <EnumerationType name="DriveMotor" description="Motor behind the drive: increments per revolution and default gains">
@@ -74,11 +83,11 @@
     <Float64 name="upper_stop" valueReference="105" description="Upper mechanical stop: upper software limit (default: the joint&apos;s)" causality="parameter" variability="fixed" unit="rad" start="0.8028514559173916"/>
     <Float64 name="position_kp" valueReference="110" description="Position P gain [1/s] (cascaded) or PID Kp [A/rad]; default 6 (both motors)" causality="parameter" variability="fixed" start="6.0"/>
     <Float64 name="position_ki" valueReference="111" description="Position I gain [1/s2] (cascaded) or PID Ki [A/(rad.s)]; default 0" causality="parameter" variability="fixed" start="0.0"/>
-    <Float64 name="position_kd" valueReference="112" description="PID derivative gain [A.s/rad] (structure = pid only); default 0" causality="parameter" variability="fixed" start="0.0"/>
-    <Float64 name="velocity_kp" valueReference="113" description="Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64" causality="parameter" variability="fixed" start="32.0"/>
-    <Float64 name="velocity_ki" valueReference="114" description="Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384" causality="parameter" variability="fixed" start="192.0"/>
+    <Float64 name="position_kd" valueReference="112" description="PID derivative gain [A.s/rad] (structure = pid only); default 0" causality="parameter" variability="fixed" unit="A.s/rad" start="0.0"/>
+    <Float64 name="velocity_kp" valueReference="113" description="Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64" causality="parameter" variability="fixed" unit="A.s/rad" start="32.0"/>
+    <Float64 name="velocity_ki" valueReference="114" description="Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384" causality="parameter" variability="fixed" unit="A/rad" start="192.0"/>
     <Float64 name="velocity_feedforward" valueReference="115" description="Velocity feed-forward factor (1 = target rate)" causality="parameter" variability="fixed" start="1.0"/>
-    <Float64 name="acceleration_feedforward" valueReference="116" description="Acceleration feed-forward [A.s2/rad]; default 0" causality="parameter" variability="fixed" start="0.0"/>
+    <Float64 name="acceleration_feedforward" valueReference="116" description="Acceleration feed-forward [A.s2/rad]; default 0" causality="parameter" variability="fixed" unit="A.s2/rad" start="0.0"/>
     <Float64 name="current_limit" valueReference="117" description="Output current limit; default twice the motor&apos;s nominal current (EC45 8 A, EC90 12 A)" causality="parameter" variability="fixed" unit="A" start="8.0"/>
     <Float64 name="following_error_window" valueReference="118" description="Following error window (EPOS4 0x6065); default 5 deg" causality="parameter" variability="fixed" unit="rad" start="0.08726646259971647"/>
     <Float64 name="increments_per_revolution" valueReference="119" description="Output-side increments per revolution (EC45 819200, EC90 2560000)" causality="parameter" variability="fixed" start="819200.0"/>

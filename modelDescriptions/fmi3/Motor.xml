@@ -106,7 +106,7 @@
     <Float64 name="friction_regularisation_speed" valueReference="113" description="Speed below which the Coulomb friction is smoothed" causality="parameter" variability="fixed" unit="rad/s" start="1.0"/>
     <Float64 name="nominal_current" valueReference="114" description="Nominal (max continuous) current: thermal warning threshold (Table 2.1)" causality="parameter" variability="fixed" unit="A" start="3.96"/>
     <Float64 name="thermal_time_constant" valueReference="115" description="Time constant of the filtered i^2 for the thermal warning (assumed)" causality="parameter" variability="fixed" unit="s" start="20.0"/>
-    <Float64 name="internal_step" valueReference="116" description="Fixed internal RK4 step" causality="parameter" variability="fixed" unit="s" start="0.0001"/>
+    <Float64 name="internal_step" valueReference="116" description="RK4 step where the exact step does not apply (supply switching within a step)" causality="parameter" variability="fixed" unit="s" start="0.0001"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies=""/>

@@ -68,7 +68,7 @@
     <Float64 name="potential_energy" valueReference="17" description="Elastic energy K*delta^2/2" causality="output" variability="continuous" unit="J"/>
     <Float64 name="dissipated_energy" valueReference="18" description="Energy dissipated by hysteresis since the start" causality="output" variability="continuous" unit="J"/>
     <Enumeration name="preset" valueReference="100" description="Compliant element preset; values not set explicitly come from it" causality="parameter" variability="fixed" declaredType="SpringPreset" start="3"/>
-    <Int32 name="encoder_bits" valueReference="120" description="AksIM-2 resolution in bits (preset: 18 on EC90 springs, 20 on EC45 ones)" causality="parameter" variability="fixed" start="20"/>
+    <Int32 name="encoder_bits" valueReference="120" description="AksIM-2 resolution in bits (preset: 18 on EC90 springs, 20 on EC45 ones)" causality="parameter" variability="fixed" min="8" max="24" start="20"/>
     <Enumeration name="load_encoder_mounting" valueReference="121" description="Mounting of the load-side encoder (preset: parallel on EC90, specular on EC45)" causality="parameter" variability="fixed" declaredType="EncoderMounting" start="2"/>
     <Float64 name="stiffness" valueReference="101" description="Torsional stiffness K (preset: Table 2.6 / Tables 3.5-3.8)" causality="parameter" variability="fixed" unit="N.m/rad" start="988.0"/>
     <Float64 name="damping" valueReference="102" description="Viscous damping across the spring" causality="parameter" variability="fixed" unit="N.m.s/rad" start="1.0"/>

@@ -3,7 +3,6 @@ the `mcap` Python library (MCAP results, also of a run killed midway) and Python
 """
 
 import csv
-import json
 import os
 import signal
 import subprocess
@@ -16,6 +15,7 @@ from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 
 from conftest import EXOCOSIM_BIN, ROOT, TARGET_DIR, fmu_path
+from mcap_messages import read_messages
 
 SEA_WALL = ROOT / "systems" / "sea_wall.ssd"
 STEP = ROOT / "systems" / "current_step.yaml"
@@ -86,7 +86,10 @@ def test_single_fmu_run_matches_fmpy(tmp_path, version):
     for n in outputs:
         col = exo[:, names.index(f"Motor.{n}")]
         err = np.max(np.abs(col - fm[n]) / np.maximum(1.0, np.abs(fm[n])))
-        assert err <= 1e-12, f"{n}: {err:.2e}"
+        # 1e-11, not 1e-12: the Motor chooses per step between its exact solution and RK4
+        # near standstill from the input values, and fmpy's inputs (interpolated at its own
+        # float times) differ from the CSV grid values in the last bits; measured 2.0e-12.
+        assert err <= 1e-11, f"{n}: {err:.2e}"
 
 
 def test_mcap_is_readable_by_the_mcap_library_and_agrees_with_csv(tmp_path):
@@ -95,19 +98,16 @@ def test_mcap_is_readable_by_the_mcap_library_and_agrees_with_csv(tmp_path):
              "--output-interval", "0.01", "-o", csv_out, "-o", mcap_out)
     names, rows = read_rows(csv_out)
     assert names[0] == "time" and len(rows) == 101
-    with open(mcap_out, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        topics = {c.topic for c in summary.channels.values()}
-        assert {"motor", "gear", "spring"} <= {t.strip("/") for t in topics}, topics
-        for schema in summary.schemas.values():
-            assert schema.encoding == "jsonschema"
-            json.loads(schema.data)
-        by_topic = {}
-        for schema, channel, message in reader.iter_messages():
-            assert channel.message_encoding == "json"
-            by_topic.setdefault(channel.topic.strip("/"), []).append(
-                (message.log_time, json.loads(message.data)))
+    msgs, summary = read_messages(mcap_out)
+    topics = {c.topic for c in summary.channels.values()}
+    assert {"motor", "gear", "spring"} <= {t.strip("/") for t in topics}, topics
+    for schema in summary.schemas.values():
+        assert schema.encoding == "ros2msg"
+    for channel in summary.channels.values():
+        assert channel.message_encoding == "cdr"
+    by_topic = {}
+    for topic, log_time, m in msgs:
+        by_topic.setdefault(topic.strip("/"), []).append((log_time, m))
     spring = by_topic["spring"]
     assert len(spring) == len(rows)
     col = names.index("spring.torque")

@@ -5,7 +5,6 @@ frames against the Kinematics FMU's own forward kinematics.
 """
 
 import csv
-import json
 import math
 import random
 import signal
@@ -14,9 +13,8 @@ import time
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-
 from conftest import EXOCOSIM_BIN, ROOT, fmu_path
+from mcap_messages import read_messages
 
 CHIRP = ROOT / "systems" / "sea-wall-chirp-ec45-spt1p.ssd"
 SEA_WALL = ROOT / "systems" / "sea_wall.ssd"
@@ -39,13 +37,9 @@ def read_csv(path):
 
 
 def indexed_messages(path):
-    """Every message through the standard reader (summary, chunk indexes, time order)."""
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        assert summary is not None, f"{path} has no summary"
-        return [(ch.topic, msg.log_time, json.loads(msg.data))
-                for _, ch, msg in reader.iter_messages()], summary
+    """Every message through the standard reader (summary, chunk indexes, time order),
+    CDR decoded by mcap-ros2-support (see mcap_messages.py)."""
+    return read_messages(path)
 
 
 def test_mcap_of_the_chirp_is_zstd_compressed_and_agrees_with_csv(tmp_path):
@@ -54,20 +48,29 @@ def test_mcap_of_the_chirp_is_zstd_compressed_and_agrees_with_csv(tmp_path):
     names, rows = read_csv(csv_out)
     msgs, summary = indexed_messages(mcap_out)
     assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+    for ch in summary.channels.values():
+        assert ch.message_encoding == "cdr", ch.topic
+        assert summary.schemas[ch.schema_id].encoding == "ros2msg"
+        assert summary.schemas[ch.schema_id].name.startswith("exocosim_msgs/msg/")
     by_topic = {}
     for topic, log_time, m in msgs:
         by_topic.setdefault(topic, []).append((log_time, m))
+    assert set(by_topic) == {n.split(".", 1)[0] for n in names[1:]}
+    # Every message, decoded by mcap-ros2-support, equals its CSV row bit for bit.
+    data = np.array(rows, dtype=float)
     for topic, ms in by_topic.items():
         assert len(ms) == len(rows), topic
         cols = [(i, n.split(".", 1)[1]) for i, n in enumerate(names) if n.startswith(topic + ".")]
-        for k in (0, len(rows) // 2, len(rows) - 1):
-            _, m = ms[k]
-            assert m["time"] == float(rows[k][0])
+        assert len(ms[0][1]) == len(cols) + 1, (topic, sorted(ms[0][1]))
+        for k, (log_time, m) in enumerate(ms):
+            assert m["time"] == data[k, 0] and log_time == round(data[k, 0] * 1e9)
+            got = [float(m[var]) for _, var in cols]
+            assert got == [data[k, i] for i, _ in cols], (topic, k)
+        booleans = [var for _, var in cols if isinstance(ms[0][1][var], bool)]
+        for k in (0, len(rows) - 1):
             for i, var in cols:
-                if isinstance(m[var], bool):
-                    assert m[var] == (rows[k][i] in ("1", "true"))
-                else:
-                    assert m[var] == pytest.approx(float(rows[k][i]), rel=0, abs=0), (topic, var)
+                if var in booleans:
+                    assert ms[k][1][var] == (rows[k][i] in ("1", "true"))
     # Compressed MCAP is smaller than the CSV of the same rows (it was 2.3x larger before).
     assert mcap_out.stat().st_size < csv_out.stat().st_size
 
@@ -257,7 +260,10 @@ def test_the_arm_view_frames_agree_with_the_kinematics_fmu(tmp_path):
     assert js[50]["name"] == ["q1", "q2", "q3"]
     for k in (0, 50, 100):
         assert js[k]["position"] == [kin[k]["q1"], kin[k]["q2"], kin[k]["q3"]]
-        assert js[k]["velocity"] == [None, None, None]
+        assert js[k]["velocity"] == []  # no joint maps one: empty, as ROS leaves it
+    assert summary.schemas[[c for c in summary.channels.values()
+                            if c.topic == "/arm/joint_states"][0].schema_id].name \
+        == "sensor_msgs/msg/JointState"
     # The recorded joint angles follow the input table (the row at t shows the value the
     # FMU stepped with, i.e. the table's value at t - h).
     assert math.isclose(js[50]["position"][0], -0.5 + 0.8 * 0.49, abs_tol=1e-12)
@@ -275,11 +281,15 @@ def test_the_exoskeleton_view_moves_with_the_closed_loop_arm(tmp_path):
     topics = {ch.topic for ch in summary.channels.values()}
     assert {"/tf", "/scene", "/arm/joint_states", "/admittance/theta_dyn",
             "/admittance/user_torque"} <= topics
-    tf = [m for t, _, m in msgs if t == "/tf"]
+    tf = [(lt, m) for t, lt, m in msgs if t == "/tf"]
     arm = [m for t, _, m in msgs if t == "arm"]
-    assert len(tf) == len(arm) > 100
+    arm_at = {lt: m for t, lt, m in msgs if t == "arm"}
+    # Every output at every 1 ms row; the frames every 10 ms (frame_period's default).
+    assert len(arm) == 301 and len(tf) == 31
+    assert [lt for lt, _ in tf] == [k * 10_000_000 for k in range(31)]
     worst = 0.0
-    for frames, a in zip(tf, arm):
+    for lt, frames in tf:
+        a = arm_at[lt]
         world = {"world": ((0.0, 0.0, 0.0, 1.0), np.zeros(3))}
         for tr in frames["transforms"]:
             q0, p0 = world[tr["parent_frame_id"]]
@@ -290,4 +300,10 @@ def test_the_exoskeleton_view_moves_with_the_closed_loop_arm(tmp_path):
         worst = max(worst, float(np.max(np.abs(world["hand"][1] - [a["x"], a["y"], a["z"]]))))
     assert worst < 1e-9, worst
     js = [m for t, _, m in msgs if t == "/arm/joint_states"]
+    assert len(js) == len(arm)
     assert js[-1]["velocity"] == [arm[-1]["qd1"], arm[-1]["qd2"], arm[-1]["qd3"]]
+    stamp = js[-1]["header"]["stamp"]
+    assert stamp["sec"] * 1_000_000_000 + stamp["nanosec"] == 300_000_000
+    theta = [m for t, _, m in msgs if t == "/admittance/theta_dyn"]
+    adm = [m for t, _, m in msgs if t == "admittance"]
+    assert [m["q2"] for m in theta] == [m["theta_dyn_2"] for m in adm]

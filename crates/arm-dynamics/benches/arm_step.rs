@@ -1,28 +1,80 @@
-//! Cost of one 1 ms communication step of the 3-dof arm (four RK4 sub-steps of 0.25 ms, each
-//! four dynamics evaluations of M(q) by Newton–Euler columns, its Cholesky solve and the
-//! bias torques), and of the individual algorithms.
+//! Cost of the arm's dynamics and of one 1 ms communication step.
+//!
+//! * `3dof mass_matrix`, `3dof rnea`: the public algorithms (each returns a `Vec`);
+//! * `3dof observe`: everything the FMU outputs after a step (g(q), stop torques, end
+//!   effector, energies) from one pass;
+//! * `… step 1 ms, free`: the arm clear of its stops, turning as in the exercises (one RK4
+//!   step of 1 ms: four evaluations of M, C q̇ + g and the LDLᵀ solve);
+//! * `… step 1 ms, stop contact`: joint 2 pressed into its lower stop (RK4 at 0.25 ms);
+//! * `3dof step 1 ms, fixed RK4 0.25 ms`: the former integrator's schedule (sixteen
+//!   evaluations) on the same evaluation code, so the two savings can be told apart.
+//!
+//! Each step starts from the same state (the clone is set-up, not measured).
+//! Run: `cargo bench -p arm-dynamics --bench arm_step`.
 
 use arm_dynamics::{Arm, ArmInputs, ArmModel, ArmParams};
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, black_box, criterion_group, criterion_main};
 use kinematics::Builtin;
 
+/// An arm at `q` with speeds `qd`, its springs carrying the weight (inputs = g(q)).
+fn held(
+    builtin: Builtin,
+    params: impl FnOnce(&mut ArmParams),
+    q: &[f64],
+    qd: &[f64],
+) -> (Arm, ArmInputs) {
+    let chain = builtin.chain();
+    let mut p = ArmParams::defaults_for(&chain);
+    params(&mut p);
+    let model = ArmModel::new(&chain, p).unwrap();
+    let mut inputs = ArmInputs::default();
+    for (i, g) in model.gravity_torques(q).iter().enumerate() {
+        inputs.spring_torque[i] = *g;
+    }
+    (Arm::new(model, q, qd), inputs)
+}
+
+fn bench_step(c: &mut Criterion, name: &str, arm: &Arm, inputs: &ArmInputs) {
+    c.bench_function(name, |b| {
+        b.iter_batched_ref(
+            || arm.clone(),
+            |a| a.step(black_box(inputs), 1e-3),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
 fn bench(c: &mut Criterion) {
-    let chain = Builtin::ThreeDof.chain();
-    let model = ArmModel::new(&chain, ArmParams::defaults_for(&chain)).unwrap();
-    let q = [0.1, 1.2, 0.4];
-    let qd = [0.3, -0.2, 0.5];
+    // The viscous-elastic exercise's start pose, turning at its typical 0.3–0.6 rad/s.
+    let q = [-0.349, 0.698, 0.0];
+    let qd = [0.3, -0.5, 0.6];
+    let (free, inputs) = held(Builtin::ThreeDof, |_| {}, &q, &qd);
+    let model = free.model().clone();
     c.bench_function("3dof mass_matrix", |b| {
         b.iter(|| model.mass_matrix(black_box(&q)))
     });
     c.bench_function("3dof rnea", |b| {
         b.iter(|| model.rnea(black_box(&q), &qd, &[0.0; 3]))
     });
-    let mut arm = Arm::new(model, &q, &qd);
-    let mut inputs = ArmInputs::default();
-    inputs.spring_torque[..3].copy_from_slice(&[1.0, -2.0, 0.5]);
-    c.bench_function("3dof arm step 1 ms", |b| {
-        b.iter(|| arm.step(black_box(&inputs), 1e-3))
-    });
+    c.bench_function("3dof observe", |b| b.iter(|| black_box(&free).observe()));
+    bench_step(c, "3dof step 1 ms, free", &free, &inputs);
+    let (old, inputs_old) = held(
+        Builtin::ThreeDof,
+        |p| {
+            p.free_step = p.internal_step;
+            p.max_step_angle = 1.0;
+        },
+        &q,
+        &qd,
+    );
+    bench_step(c, "3dof step 1 ms, fixed RK4 0.25 ms", &old, &inputs_old);
+    // Joint 2 1 mrad past its lower stop (3°), pressing into it.
+    let q_stop = [-0.349, 3f64.to_radians() - 1e-3, 0.0];
+    let (contact, inputs_c) = held(Builtin::ThreeDof, |_| {}, &q_stop, &[0.0, -0.05, 0.0]);
+    bench_step(c, "3dof step 1 ms, stop contact", &contact, &inputs_c);
+    let q2 = [0.0, -0.2];
+    let (two, inputs2) = held(Builtin::TwoDofBenchDh, |_| {}, &q2, &[0.3, -0.4]);
+    bench_step(c, "2dof step 1 ms, free", &two, &inputs2);
 }
 
 criterion_group!(benches, bench);

@@ -12,9 +12,26 @@
 //! * [`ArmParams`]: link masses, centres of mass and inertias, gravity, viscous friction and
 //!   the mechanical stops (Table 2.14 / 2.10 / 2.12 via the chain's joint limits) as stiff
 //!   damped contacts;
-//! * [`Arm`]: the integrated state (fixed-step RK4, default 0.25 ms) with energy bookkeeping,
-//!   so that a test can check that stored energy plus dissipated energy minus input work is
-//!   constant.
+//! * [`Arm`]: the integrated state with energy bookkeeping, so that a test can check that
+//!   stored energy plus dissipated energy minus input work is constant.
+//!
+//! ## Cost and integration
+//!
+//! The algorithms work in the joints' own frames (module `recursive`): per evaluation one
+//! sine/cosine pair per joint (the RK4 stages shift the substep's by angle addition),
+//! Newton–Euler for C(q, q̇)q̇ + g(q), the composite-rigid-body algorithm for M(q) and an
+//! LDLᵀ solve, all in fixed-size arrays on the stack — 0.1–0.15 µs for the 3-dof chain.
+//!
+//! The inputs (spring and patient torques) are held over a communication step, so inside
+//! it the arm is a slow multibody pendulum with friction: RK4 advances it in base steps of
+//! `free_step` (1 ms), each split into substeps only when a joint is in or near stop
+//! contact (then at `internal_step`, 0.25 ms, for the stiff contact) or turns fast (more
+//! than `max_step_angle` = 0.01 rad per substep); [`Arm::step`] states the rule. In the
+//! shipped exercises that is one RK4 step — four evaluations — per 1 ms, against sixteen
+//! for the former fixed 0.25 ms RK4: in an exercise-like 10 s run the joint angles stay
+//! within 7e-8 rad of a 10 µs reference (the former 2e-10 rad; the encoders resolve
+//! 6e-6 rad), and through a violent stop impact the error is no larger than the former's
+//! (tests).
 //!
 //! ## Frames
 //!
@@ -34,8 +51,11 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod recursive;
+
 use kinematics::{Chain, Convention, Limits};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use recursive::LocalJoint;
 use serde::{Deserialize, Serialize};
 
 /// Largest chain this crate integrates (arrays are fixed-size to keep the step allocation
@@ -156,8 +176,13 @@ pub struct ArmParams {
     pub stop_stiffness: f64,
     /// Damping of the mechanical stops while in contact [N·m·s/rad].
     pub stop_damping: f64,
-    /// Fixed internal RK4 step \[s\].
+    /// RK4 step in and near stop contact \[s\] (the substep rule of [`Arm::step`]).
     pub internal_step: f64,
+    /// Longest RK4 step: the base step while every joint is clear of its stops \[s\].
+    pub free_step: f64,
+    /// Largest joint rotation per RK4 substep \[rad\]: a faster-turning joint gets more
+    /// substeps.
+    pub max_step_angle: f64,
 }
 
 /// Default load at the tip: the thesis's 3 kg mass standing in for the patient's arm
@@ -173,7 +198,8 @@ impl ArmParams {
     /// (assumed); the last link carries the thesis's 3 kg load at the end-effector point as a
     /// solid sphere of radius 50 mm. Friction 0.5 N·m·s/rad per joint (assumed), stops
     /// 2e4 N·m/rad with 20 N·m·s/rad damping (stiff compared with the 385–1073 N·m/rad
-    /// springs, so the stop dominates), RK4 at 0.25 ms.
+    /// springs, so the stop dominates); RK4 at 1 ms while the joints are clear of the stops
+    /// and turn less than 0.01 rad per step, at 0.25 ms near and in stop contact.
     pub fn defaults_for(chain: &Chain) -> Self {
         let n = chain.dof();
         let geometry = Geometry::of(chain);
@@ -197,6 +223,8 @@ impl ArmParams {
             stop_stiffness: 2e4,
             stop_damping: 20.0,
             internal_step: 2.5e-4,
+            free_step: 1e-3,
+            max_step_angle: 0.01,
         }
     }
 
@@ -255,6 +283,23 @@ impl ArmParams {
                 "internal_step",
                 self.internal_step,
                 "internal_step must be in (0, 1e-3] s",
+            ));
+        }
+        if !(self.free_step.is_finite() && self.free_step > 0.0 && self.free_step <= 1e-2) {
+            return Err(bad(
+                "free_step",
+                self.free_step,
+                "free_step must be in (0, 1e-2] s",
+            ));
+        }
+        if !(self.max_step_angle.is_finite()
+            && self.max_step_angle >= 1e-6
+            && self.max_step_angle <= 1.0)
+        {
+            return Err(bad(
+                "max_step_angle",
+                self.max_step_angle,
+                "max_step_angle must be in [1e-6, 1] rad",
             ));
         }
         Ok(())
@@ -328,56 +373,38 @@ impl Geometry {
     }
 }
 
-/// Kinematic quantities of one body at a configuration, base-frame coordinates.
-#[derive(Debug, Clone, Copy)]
-struct BodyKinematics {
-    /// Joint axis (unit).
-    axis: Vector3<f64>,
-    /// A point on the joint axis: the origin of the frame the joint rotates.
-    origin: Vector3<f64>,
-    /// Centre of mass.
-    com: Vector3<f64>,
-    /// Inertia about the centre of mass, base axes.
-    inertia: Matrix3<f64>,
-}
-
-/// A rigid transform as rotation matrix and translation (`x_parent = r·x_child + p`): the
-/// hot loop composes these instead of quaternion isometries.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct Frame {
-    r: Matrix3<f64>,
-    p: Vector3<f64>,
-}
-
-impl Frame {
-    fn of(iso: &Isometry3<f64>) -> Self {
-        Self {
-            r: *iso.rotation.to_rotation_matrix().matrix(),
-            p: iso.translation.vector,
-        }
-    }
-}
-
-/// Per joint: `pre`, `post` as [`Frame`]s, joint offset θ0, and the body's inertia tensor.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct FastJoint {
-    pre: Frame,
-    post: Frame,
-    theta0: f64,
-    com: Vector3<f64>,
-    inertia: Matrix3<f64>,
-}
-
 /// Geometry, inertia and gravity of an arm: the rigid-body algorithms.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArmModel {
     geometry: Geometry,
     params: ArmParams,
     gravity: Vector3<f64>,
-    fast: Vec<FastJoint>,
+    /// The chain in the joints' own frames (see [`recursive`]).
+    local: Vec<LocalJoint>,
+    /// End-effector point in the last joint's frame.
+    tool_point: Vector3<f64>,
+    /// −g in joint 1's frame before its rotation (r₁ᵀ·(−g)).
+    neg_g1: Vector3<f64>,
+    lower: Vec6,
+    upper: Vec6,
 }
 
 type Vec6 = [f64; MAX_DOF];
+
+/// Calls `$f::<N>` with the chain's number of joints as the const parameter (validated to
+/// be `1..=MAX_DOF` when the model is built).
+macro_rules! with_dof {
+    ($n:expr, $f:ident::<N>($($arg:expr),* $(,)?)) => {
+        match $n {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            _ => $f::<6>($($arg),*),
+        }
+    };
+}
 
 impl ArmModel {
     /// Builds the model of `chain` with `params`; the error names the offending parameter.
@@ -385,29 +412,51 @@ impl ArmModel {
         params.validate(chain.dof())?;
         let gravity = Vector3::from(params.gravity);
         let geometry = Geometry::of(chain);
-        let fast = geometry
-            .joints
-            .iter()
-            .zip(&params.bodies)
-            .map(|(j, b)| FastJoint {
-                pre: Frame::of(&j.pre),
-                post: Frame::of(&j.post),
+        let n = geometry.joints.len();
+        let mut local = Vec::with_capacity(n);
+        // T_1 = pre_1; T_i = post_{i−1}·pre_i: the joint frames after their rotations are
+        // linked by one constant transform and the rotation about the new z.
+        let mut carry = Isometry3::identity();
+        for (j, b) in geometry.joints.iter().zip(&params.bodies) {
+            let t = carry * j.pre;
+            let post_r = *j.post.rotation.to_rotation_matrix().matrix();
+            let com = post_r * Vector3::from(b.com) + j.post.translation.vector;
+            let inertia_c = post_r * b.inertia_matrix() * post_r.transpose();
+            let inertia_o = inertia_c
+                + (Matrix3::from_diagonal_element(com.norm_squared()) - com * com.transpose())
+                    * b.mass;
+            local.push(LocalJoint {
+                r: *t.rotation.to_rotation_matrix().matrix(),
+                p: t.translation.vector,
                 theta0: j.theta0,
-                com: Vector3::from(b.com),
-                inertia: b.inertia_matrix(),
-            })
-            .collect();
+                mass: b.mass,
+                h: com * b.mass,
+                inertia_o,
+            });
+            carry = j.post;
+        }
+        let tool_point = (carry * geometry.tool).translation.vector;
+        let neg_g1 = local[0].r.tr_mul(&-gravity);
+        let (mut lower, mut upper) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+        for (i, j) in geometry.joints.iter().enumerate() {
+            lower[i] = j.limits.lower;
+            upper[i] = j.limits.upper;
+        }
         Ok(Self {
             geometry,
             params,
             gravity,
-            fast,
+            local,
+            tool_point,
+            neg_g1,
+            lower,
+            upper,
         })
     }
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.geometry.joints.len()
+        self.local.len()
     }
 
     /// Parameters in use.
@@ -440,84 +489,32 @@ impl ArmModel {
         frames.last().copied().unwrap_or_else(Isometry3::identity) * self.geometry.tool
     }
 
-    fn kinematics(&self, q: &[f64], out: &mut [BodyKinematics; MAX_DOF]) {
-        let (mut r, mut p) = (Matrix3::identity(), Vector3::zeros());
-        for (i, (j, qi)) in self.fast.iter().zip(q).enumerate() {
-            // Joint frame (before the rotation): its z axis is the joint axis.
-            let jr = r * j.pre.r;
-            let jp = r * j.pre.p + p;
-            let (s, c) = (j.theta0 + qi).sin_cos();
-            let (c0, c1) = (jr.column(0).into_owned(), jr.column(1).into_owned());
-            let rotated = Matrix3::from_columns(&[
-                c0 * c + c1 * s,
-                c1 * c - c0 * s,
-                jr.column(2).into_owned(),
-            ]);
-            r = rotated * j.post.r;
-            p = rotated * j.post.p + jp;
-            out[i] = BodyKinematics {
-                axis: jr.column(2).into_owned(),
-                origin: jp,
-                com: r * j.com + p,
-                inertia: r * j.inertia * r.transpose(),
-            };
+    /// End-effector position in the base frame, without building the frames.
+    pub fn end_effector_position(&self, q: &[f64]) -> [f64; 3] {
+        fn run<const N: usize>(m: &ArmModel, q: &[f64]) -> [f64; 3] {
+            let rot = m.rotations::<N>(q);
+            recursive::point_to_base::<N>(&m.local, &rot, &m.tool_point).into()
         }
-    }
-
-    fn rnea_with(
-        &self,
-        bk: &[BodyKinematics; MAX_DOF],
-        qd: &[f64],
-        qdd: &[f64],
-        gravity: Vector3<f64>,
-        tau: &mut Vec6,
-    ) {
-        let n = self.dof();
-        let zero = Vector3::zeros();
-        let mut omega = [zero; MAX_DOF];
-        let mut alpha = [zero; MAX_DOF];
-        let mut acc_o = [zero; MAX_DOF];
-        // Forward: velocities and accelerations; gravity enters as a base acceleration −g.
-        let (mut w_prev, mut a_prev, mut ao_prev, mut o_prev) = (zero, zero, -gravity, zero);
-        for i in 0..n {
-            let b = &bk[i];
-            let r = b.origin - o_prev;
-            acc_o[i] = ao_prev + a_prev.cross(&r) + w_prev.cross(&w_prev.cross(&r));
-            let wz = b.axis * qd[i];
-            omega[i] = w_prev + wz;
-            alpha[i] = a_prev + b.axis * qdd[i] + w_prev.cross(&wz);
-            w_prev = omega[i];
-            a_prev = alpha[i];
-            ao_prev = acc_o[i];
-            o_prev = b.origin;
-        }
-        // Backward: force and moment (about the joint origin) each body transmits inward.
-        let mut f_next = zero;
-        let mut n_next = zero;
-        let mut o_next = zero;
-        for i in (0..n).rev() {
-            let b = &bk[i];
-            let m = self.params.bodies[i].mass;
-            let rc = b.com - b.origin;
-            let a_c = acc_o[i] + alpha[i].cross(&rc) + omega[i].cross(&omega[i].cross(&rc));
-            let f_body = a_c * m;
-            let n_body = b.inertia * alpha[i] + omega[i].cross(&(b.inertia * omega[i]));
-            let f = f_body + f_next;
-            let moment = n_body + rc.cross(&f_body) + n_next + (o_next - b.origin).cross(&f_next);
-            tau[i] = b.axis.dot(&moment);
-            f_next = f;
-            n_next = moment;
-            o_next = b.origin;
-        }
+        with_dof!(self.dof(), run::<N>(self, q))
     }
 
     /// Inverse dynamics τ = M(q)q̈ + C(q, q̇)q̇ + g(q) (recursive Newton–Euler).
     pub fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
-        let mut bk = [BODY_ZERO; MAX_DOF];
-        self.kinematics(q, &mut bk);
-        let mut tau = [0.0; MAX_DOF];
-        self.rnea_with(&bk, qd, qdd, self.gravity, &mut tau);
-        tau[..self.dof()].to_vec()
+        self.rnea_gravity(q, qd, qdd, self.gravity)
+    }
+
+    fn rnea_gravity(&self, q: &[f64], qd: &[f64], qdd: &[f64], g: Vector3<f64>) -> Vec<f64> {
+        fn run<const N: usize>(
+            m: &ArmModel,
+            q: &[f64],
+            qd: &[f64],
+            qdd: &[f64],
+            g: &Vector3<f64>,
+        ) -> Vec<f64> {
+            let rot = m.rotations::<N>(q);
+            recursive::rnea::<N>(&m.local, &rot, qd, qdd, g).to_vec()
+        }
+        with_dof!(self.dof(), run::<N>(self, q, qd, qdd, &g))
     }
 
     /// Gravity torques g(q) = rnea(q, 0, 0).
@@ -528,52 +525,19 @@ impl ArmModel {
 
     /// Coriolis and centrifugal torques C(q, q̇)·q̇.
     pub fn coriolis_torques(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
-        let mut bk = [BODY_ZERO; MAX_DOF];
-        self.kinematics(q, &mut bk);
-        let mut tau = [0.0; MAX_DOF];
-        self.rnea_with(&bk, qd, &[0.0; MAX_DOF], Vector3::zeros(), &mut tau);
-        tau[..self.dof()].to_vec()
+        self.rnea_gravity(q, qd, &[0.0; MAX_DOF], Vector3::zeros())
     }
 
-    /// M(q) = Σ_k m_k J_v,kᵀ J_v,k + J_ω,kᵀ I_k J_ω,k with the base-frame Jacobians of each
-    /// body's centre of mass (column i of body k ≥ i: z_i × (c_k − o_i) and z_i).
-    fn mass_matrix_with(&self, bk: &[BodyKinematics; MAX_DOF], m: &mut [[f64; MAX_DOF]; MAX_DOF]) {
-        let n = self.dof();
-        for row in m.iter_mut().take(n) {
-            row[..n].fill(0.0);
-        }
-        let mut jv = [Vector3::zeros(); MAX_DOF];
-        let mut iz = [Vector3::zeros(); MAX_DOF];
-        for k in 0..n {
-            let body = &bk[k];
-            let mass = self.params.bodies[k].mass;
-            for i in 0..=k {
-                jv[i] = bk[i].axis.cross(&(body.com - bk[i].origin));
-                iz[i] = body.inertia * bk[i].axis;
-            }
-            for i in 0..=k {
-                for j in 0..=i {
-                    m[i][j] += mass * jv[i].dot(&jv[j]) + bk[j].axis.dot(&iz[i]);
-                }
-            }
-        }
-        for i in 1..n {
-            let (upper, lower) = m.split_at_mut(i);
-            for (row, v) in upper.iter_mut().zip(&lower[0][..i]) {
-                row[i] = *v;
-            }
-        }
-    }
-
-    /// Joint-space mass matrix M(q) (row-major, n×n), column j = rnea(q, 0, e_j) without
-    /// gravity.
+    /// Joint-space mass matrix M(q) (row-major, n×n), by the composite-rigid-body
+    /// algorithm.
     pub fn mass_matrix(&self, q: &[f64]) -> Vec<Vec<f64>> {
-        let mut bk = [BODY_ZERO; MAX_DOF];
-        self.kinematics(q, &mut bk);
-        let mut m = [[0.0; MAX_DOF]; MAX_DOF];
-        self.mass_matrix_with(&bk, &mut m);
-        let n = self.dof();
-        m[..n].iter().map(|r| r[..n].to_vec()).collect()
+        fn run<const N: usize>(m: &ArmModel, q: &[f64]) -> Vec<Vec<f64>> {
+            let rot = m.rotations::<N>(q);
+            let comp = recursive::composites::<N>(&m.local, &rot);
+            let mm = recursive::mass_matrix::<N>(&m.local, &rot, &comp);
+            mm.iter().map(|r| r.to_vec()).collect()
+        }
+        with_dof!(self.dof(), run::<N>(self, q))
     }
 
     /// Kinetic energy ½·q̇ᵀM(q)q̇ \[J\].
@@ -592,99 +556,147 @@ impl ArmModel {
     /// Gravitational potential energy −Σ mᵢ·g·cᵢ \[J\] (zero with every centre of mass at the
     /// base origin's height).
     pub fn potential_energy(&self, q: &[f64]) -> f64 {
-        let mut bk = [BODY_ZERO; MAX_DOF];
-        self.kinematics(q, &mut bk);
-        (0..self.dof())
-            .map(|i| -self.params.bodies[i].mass * self.gravity.dot(&bk[i].com))
-            .sum()
+        self.observe(q, &[0.0; MAX_DOF]).potential
+    }
+
+    /// Everything an observer of the arm reads at `(q, q̇)`, from one composite-body pass:
+    /// g(q), the stop torques, the end-effector position and the energies.
+    pub fn observe(&self, q: &[f64], qd: &[f64]) -> ArmObservation {
+        fn run<const N: usize>(m: &ArmModel, q: &[f64], qd: &[f64]) -> ArmObservation {
+            let rot = m.rotations::<N>(q);
+            let comp = recursive::composites::<N>(&m.local, &rot);
+            let mm = recursive::mass_matrix::<N>(&m.local, &rot, &comp);
+            let (g, potential) =
+                recursive::gravity_and_potential::<N>(&m.local, &rot, &comp, &m.gravity);
+            let ee = recursive::point_to_base::<N>(&m.local, &rot, &m.tool_point);
+            let mut o = ArmObservation {
+                potential,
+                end_effector: ee.into(),
+                ..ArmObservation::default()
+            };
+            let mut ke = 0.0;
+            for i in 0..N {
+                let mut row = 0.0;
+                for k in 0..N {
+                    row += mm[i][k] * qd[k];
+                }
+                ke += qd[i] * row;
+                o.gravity_torque[i] = g[i];
+                let (t, e) = m.stop_torque(i, q[i], qd[i]);
+                o.stop_torque[i] = t;
+                o.stop_elastic += e;
+            }
+            o.kinetic = 0.5 * ke;
+            o
+        }
+        with_dof!(self.dof(), run::<N>(self, q, qd))
     }
 
     /// Torque of the mechanical stops on joint `i` (positive pushes towards positive angles)
     /// and the elastic energy stored in the contact: a spring-damper that acts only while
     /// the joint is past a stop and never pulls the joint into it.
     pub fn stop_torque(&self, i: usize, q: f64, qd: f64) -> (f64, f64) {
-        let l = self.geometry.joints[i].limits;
+        let (t, _, e) = self.stop_contact(i, q, qd);
+        (t, e)
+    }
+
+    /// The joints' rotations at `q`.
+    fn rotations<const N: usize>(&self, q: &[f64]) -> [Matrix3<f64>; N] {
+        let cs = recursive::joint_trig::<N>(&self.local, q);
+        recursive::rotations::<N>(&self.local, &cs)
+    }
+
+    /// Stop torque, its elastic part and the stored elastic energy of joint `i`.
+    #[inline(always)]
+    fn stop_contact(&self, i: usize, q: f64, qd: f64) -> (f64, f64, f64) {
         let (k, c) = (self.params.stop_stiffness, self.params.stop_damping);
-        if q < l.lower {
-            let pen = l.lower - q;
-            ((k * pen - c * qd).max(0.0), 0.5 * k * pen * pen)
-        } else if q > l.upper {
-            let pen = q - l.upper;
-            ((-k * pen - c * qd).min(0.0), 0.5 * k * pen * pen)
+        if q < self.lower[i] {
+            let pen = self.lower[i] - q;
+            ((k * pen - c * qd).max(0.0), k * pen, 0.5 * k * pen * pen)
+        } else if q > self.upper[i] {
+            let pen = q - self.upper[i];
+            ((-k * pen - c * qd).min(0.0), -k * pen, 0.5 * k * pen * pen)
         } else {
-            (0.0, 0.0)
+            (0.0, 0.0, 0.0)
         }
     }
 
-    /// Joint accelerations from the applied torques (spring + interaction), friction and
-    /// stops: q̈ = M⁻¹(τ − C q̇ − g − b q̇ + τ_stop). Also returns the friction and the stop
-    /// damping power (for the energy bookkeeping).
-    fn accelerations(&self, q: &[f64], qd: &[f64], tau_in: &[f64], qdd: &mut Vec6) -> (f64, f64) {
-        let n = self.dof();
-        let mut bk = [BODY_ZERO; MAX_DOF];
-        self.kinematics(q, &mut bk);
-        let mut bias = [0.0; MAX_DOF];
-        self.rnea_with(&bk, qd, &[0.0; MAX_DOF], self.gravity, &mut bias);
-        let mut m = [[0.0; MAX_DOF]; MAX_DOF];
-        self.mass_matrix_with(&bk, &mut m);
-        let mut rhs = [0.0; MAX_DOF];
-        let (mut p_fric, mut p_stop) = (0.0, 0.0);
-        for i in 0..n {
-            let fr = self.params.friction[i] * qd[i];
-            let (ts, _) = self.stop_torque(i, q[i], qd[i]);
-            // Stop power dissipated: the contact torque's power minus its elastic part.
-            let l = self.geometry.joints[i].limits;
-            let k = self.params.stop_stiffness;
-            let elastic = if q[i] < l.lower {
-                k * (l.lower - q[i])
-            } else if q[i] > l.upper {
-                -k * (q[i] - l.upper)
-            } else {
-                0.0
-            };
-            p_fric += fr * qd[i];
-            p_stop += (elastic - ts) * qd[i];
-            rhs[i] = tau_in[i] - bias[i] - fr + ts;
+    /// Time derivative of the integrated state: q̈ = M⁻¹(τ − C q̇ − g − b q̇ + τ_stop) and the
+    /// powers of the inputs, the friction and the stops' dampers (for the energy
+    /// bookkeeping).
+    /// `cs` holds cos and sin of θ0 + q for each joint.
+    #[inline(always)]
+    fn derivative<const N: usize>(
+        &self,
+        x: &Stage<N>,
+        cs: &[(f64, f64); N],
+        tau_in: &[f64; N],
+    ) -> Stage<N> {
+        let mut tau = [0.0; N];
+        let mut d = Stage {
+            q: x.qd,
+            qd: [0.0; N],
+            input_work: 0.0,
+            friction_loss: 0.0,
+            stop_loss: 0.0,
+        };
+        for i in 0..N {
+            let v = x.qd[i];
+            let fr = self.params.friction[i] * v;
+            let (ts, elastic, _) = self.stop_contact(i, x.q[i], v);
+            d.input_work += tau_in[i] * v;
+            d.friction_loss += fr * v;
+            // The contact torque's power minus its elastic part is what its damper takes.
+            d.stop_loss += (elastic - ts) * v;
+            tau[i] = tau_in[i] - fr + ts;
         }
-        cholesky_solve(&mut m, &mut rhs, n);
-        qdd[..n].copy_from_slice(&rhs[..n]);
-        (p_fric, p_stop)
+        d.qd = recursive::accelerations::<N>(&self.local, &self.neg_g1, cs, &x.qd, &tau);
+        d
+    }
+
+    /// How many RK4 substeps a base step of `hb` from `x` (with derivative `dx`) takes:
+    /// the substep rule documented at [`Arm::step`].
+    fn substeps<const N: usize>(&self, x: &Stage<N>, dx: &Stage<N>, hb: f64) -> u32 {
+        let p = &self.params;
+        let stops = p.stop_stiffness > 0.0 || p.stop_damping > 0.0;
+        let mut travel: f64 = 0.0;
+        let mut near = false;
+        for i in 0..N {
+            let t = x.qd[i].abs() * hb + 0.5 * dx.qd[i].abs() * hb * hb;
+            travel = travel.max(t);
+            let clearance = (x.q[i] - self.lower[i]).min(self.upper[i] - x.q[i]);
+            near |= stops && clearance <= 2.0 * t;
+        }
+        let mut n = (travel / p.max_step_angle).ceil().max(1.0);
+        if near {
+            n = n.max((hb / p.internal_step * (1.0 - 1e-9)).ceil());
+        }
+        n.min(f64::from(MAX_SUBSTEPS)) as u32
     }
 }
 
-const BODY_ZERO: BodyKinematics = BodyKinematics {
-    axis: Vector3::new(0.0, 0.0, 0.0),
-    origin: Vector3::new(0.0, 0.0, 0.0),
-    com: Vector3::new(0.0, 0.0, 0.0),
-    inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-};
+/// Joint speeds below this \[rad/s\] are zero (see [`Arm::step`]).
+pub const TINY_SPEED: f64 = 1e-100;
 
-/// Solves `M x = b` in place (`b` becomes `x`) for the symmetric positive-definite top-left
-/// n×n block of `m` (overwritten by its Cholesky factor).
-fn cholesky_solve(m: &mut [[f64; MAX_DOF]; MAX_DOF], b: &mut Vec6, n: usize) {
-    for j in 0..n {
-        let d = m[j][j] - m[j][..j].iter().map(|x| x * x).sum::<f64>();
-        let d = d.max(f64::MIN_POSITIVE).sqrt();
-        m[j][j] = d;
-        for i in j + 1..n {
-            let dot: f64 = m[i][..j].iter().zip(&m[j][..j]).map(|(a, b)| a * b).sum();
-            m[i][j] = (m[i][j] - dot) / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= m[i][k] * b[k];
-        }
-        b[i] = s / m[i][i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= m[k][i] * b[k];
-        }
-        b[i] = s / m[i][i];
-    }
+/// Most RK4 substeps in one base step (a guard for states far outside the model's range;
+/// the FMU reports a non-finite state as an error).
+pub const MAX_SUBSTEPS: u32 = 10_000;
+
+/// What [`ArmModel::observe`] returns: the outputs of the ArmDynamics FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArmObservation {
+    /// g(q) [N·m].
+    pub gravity_torque: Vec6,
+    /// Stop torque per joint [N·m].
+    pub stop_torque: Vec6,
+    /// End-effector position, base frame \[m\].
+    pub end_effector: [f64; 3],
+    /// ½ q̇ᵀ M q̇ \[J\].
+    pub kinetic: f64,
+    /// Gravitational potential \[J\].
+    pub potential: f64,
+    /// Elastic energy in the stops \[J\].
+    pub stop_elastic: f64,
 }
 
 /// Torques applied to the joints during a step (held constant over it).
@@ -709,6 +721,50 @@ pub struct ArmState {
     pub friction_loss: f64,
     /// Energy lost in the stops' dampers \[J\].
     pub stop_loss: f64,
+}
+
+/// The integrated state of an `N`-joint arm (or its time derivative) on the stack.
+#[derive(Clone, Copy)]
+struct Stage<const N: usize> {
+    q: [f64; N],
+    qd: [f64; N],
+    input_work: f64,
+    friction_loss: f64,
+    stop_loss: f64,
+}
+
+impl<const N: usize> Stage<N> {
+    fn of(s: &ArmState) -> Self {
+        let mut x = Self {
+            q: [0.0; N],
+            qd: [0.0; N],
+            input_work: s.input_work,
+            friction_loss: s.friction_loss,
+            stop_loss: s.stop_loss,
+        };
+        x.q.copy_from_slice(&s.q[..N]);
+        x.qd.copy_from_slice(&s.qd[..N]);
+        x
+    }
+
+    fn store(&self, s: &mut ArmState) {
+        s.q[..N].copy_from_slice(&self.q);
+        s.qd[..N].copy_from_slice(&self.qd);
+        s.input_work = self.input_work;
+        s.friction_loss = self.friction_loss;
+        s.stop_loss = self.stop_loss;
+    }
+
+    /// `self + s·d` in the joint state (the accumulators are not needed by the stages).
+    #[inline(always)]
+    fn advanced(&self, d: &Self, s: f64) -> Self {
+        let mut r = *self;
+        for i in 0..N {
+            r.q[i] += s * d.q[i];
+            r.qd[i] += s * d.qd[i];
+        }
+        r
+    }
 }
 
 /// Energies of the arm at its current state.
@@ -757,98 +813,113 @@ impl Arm {
         self.model.dof()
     }
 
-    fn derivative(&self, x: &ArmState, inputs: &ArmInputs) -> ArmState {
-        let n = self.model.dof();
-        let mut tau = [0.0; MAX_DOF];
-        for (i, t) in tau.iter_mut().enumerate().take(n) {
-            *t = inputs.spring_torque[i] + inputs.interaction_torque[i];
-        }
-        let mut qdd = [0.0; MAX_DOF];
-        let (p_fric, p_stop) = self
-            .model
-            .accelerations(&x.q[..n], &x.qd[..n], &tau, &mut qdd);
-        let mut d = ArmState {
-            q: x.qd,
-            qd: qdd,
-            input_work: 0.0,
-            friction_loss: p_fric,
-            stop_loss: p_stop,
-        };
-        d.input_work = (0..n).map(|i| tau[i] * x.qd[i]).sum();
-        d
-    }
-
-    /// Advances by `h` with fixed RK4 sub-steps of `internal_step` (and one shorter
-    /// remainder), inputs held: ten 1 ms steps equal one 10 ms step.
+    /// Advances by `h`, inputs held: base steps of `free_step` (and one shorter remainder),
+    /// each integrated by RK4 in `n` equal substeps, where `n` is the largest of
+    ///
+    /// * 1;
+    /// * `ceil(travel / max_step_angle)`, with `travel` = max over the joints of
+    ///   |q̇|·hb + ½|q̈|·hb², how far a joint turns in the base step `hb` (the shipped
+    ///   exercises' joints turn by less than 0.002 rad per ms, so this is 1 there; a fast
+    ///   free swing gets more);
+    /// * `ceil(hb / internal_step)` when a joint is in stop contact or its clearance to a
+    ///   stop is at most twice its `travel` (it may reach the stop within the step): the
+    ///   stiff damped contact is integrated at `internal_step`, as by the former integrator;
+    ///
+    /// and at most [`MAX_SUBSTEPS`]. The rule looks only at the state at the start of each
+    /// base step, so ten 1 ms steps equal one 10 ms step. Speeds below [`TINY_SPEED`] are
+    /// zero after the step.
     pub fn step(&mut self, inputs: &ArmInputs, h: f64) {
         if h.is_nan() || h <= 0.0 {
             return;
         }
-        let dt = self.model.params.internal_step;
-        let full = (h / dt + 1e-9).floor();
-        let rest = h - full * dt;
-        for _ in 0..full as u64 {
-            self.rk4(inputs, dt);
-        }
-        if rest > 1e-9 * dt {
-            self.rk4(inputs, rest);
-        }
-    }
-
-    fn rk4(&mut self, inputs: &ArmInputs, dt: f64) {
-        let x = self.state;
-        let k1 = self.derivative(&x, inputs);
-        let k2 = self.derivative(&axpy(&x, &k1, 0.5 * dt), inputs);
-        let k3 = self.derivative(&axpy(&x, &k2, 0.5 * dt), inputs);
-        let k4 = self.derivative(&axpy(&x, &k3, dt), inputs);
-        let mut r = x;
-        let w = dt / 6.0;
-        for i in 0..MAX_DOF {
-            r.q[i] += w * (k1.q[i] + 2.0 * k2.q[i] + 2.0 * k3.q[i] + k4.q[i]);
-            r.qd[i] += w * (k1.qd[i] + 2.0 * k2.qd[i] + 2.0 * k3.qd[i] + k4.qd[i]);
-        }
-        r.input_work +=
-            w * (k1.input_work + 2.0 * k2.input_work + 2.0 * k3.input_work + k4.input_work);
-        r.friction_loss += w
-            * (k1.friction_loss
-                + 2.0 * k2.friction_loss
-                + 2.0 * k3.friction_loss
-                + k4.friction_loss);
-        r.stop_loss += w * (k1.stop_loss + 2.0 * k2.stop_loss + 2.0 * k3.stop_loss + k4.stop_loss);
-        self.state = r;
+        with_dof!(self.dof(), step_n::<N>(self, inputs, h));
     }
 
     /// Energies at the current state.
     pub fn energies(&self) -> ArmEnergies {
-        let n = self.dof();
-        let q = &self.state.q[..n];
-        let qd = &self.state.qd[..n];
-        let kinetic = self.model.kinetic_energy(q, qd);
-        let potential = self.model.potential_energy(q);
-        let stop_elastic = (0..n)
-            .map(|i| self.model.stop_torque(i, q[i], qd[i]).1)
-            .sum();
+        let o = self.observe();
+        self.energies_of(&o)
+    }
+
+    /// The observation ([`ArmModel::observe`]) at the current state.
+    pub fn observe(&self) -> ArmObservation {
+        self.model.observe(&self.state.q, &self.state.qd)
+    }
+
+    /// The energies of an observation of the current state.
+    pub fn energies_of(&self, o: &ArmObservation) -> ArmEnergies {
+        let s = &self.state;
         ArmEnergies {
-            kinetic,
-            potential,
-            stop_elastic,
-            balance: kinetic
-                + potential
-                + stop_elastic
-                + self.state.friction_loss
-                + self.state.stop_loss
-                - self.state.input_work,
+            kinetic: o.kinetic,
+            potential: o.potential,
+            stop_elastic: o.stop_elastic,
+            balance: o.kinetic + o.potential + o.stop_elastic + s.friction_loss + s.stop_loss
+                - s.input_work,
         }
     }
 }
 
-fn axpy(x: &ArmState, d: &ArmState, s: f64) -> ArmState {
-    let mut r = *x;
-    for i in 0..MAX_DOF {
-        r.q[i] += s * d.q[i];
-        r.qd[i] += s * d.qd[i];
+fn step_n<const N: usize>(arm: &mut Arm, inputs: &ArmInputs, h: f64) {
+    let mut tau = [0.0; N];
+    for (i, t) in tau.iter_mut().enumerate() {
+        *t = inputs.spring_torque[i] + inputs.interaction_torque[i];
     }
-    r
+    let base = arm.model.params.free_step;
+    let full = (h / base + 1e-9).floor();
+    let rest = h - full * base;
+    let mut x = Stage::<N>::of(&arm.state);
+    for _ in 0..full as u64 {
+        base_step(&arm.model, &mut x, &tau, base);
+    }
+    if rest > 1e-9 * base {
+        base_step(&arm.model, &mut x, &tau, rest);
+    }
+    // A joint coming to rest under friction approaches zero speed exponentially; below
+    // 1e-100 rad/s (physically zero) the speed is set to zero before its products reach the
+    // subnormal range, where the arithmetic is some hundred times slower.
+    for v in &mut x.qd {
+        if v.abs() < TINY_SPEED {
+            *v = 0.0;
+        }
+    }
+    x.store(&mut arm.state);
+}
+
+/// One base step: the derivative at its start decides the substeps and is the first RK4
+/// stage of the first substep. Each substep takes one `sin_cos` per joint; its stages'
+/// angles are offsets from the substep's start ([`recursive::shifted_trig`]).
+fn base_step<const N: usize>(model: &ArmModel, x: &mut Stage<N>, tau: &[f64; N], hb: f64) {
+    let mut cs = recursive::joint_trig::<N>(&model.local, &x.q);
+    let mut k1 = model.derivative(x, &cs, tau);
+    let n = model.substeps(x, &k1, hb);
+    let dt = hb / f64::from(n);
+    let stage = |x: &Stage<N>, cs: &[(f64, f64); N], k: &Stage<N>, s: f64| {
+        let y = x.advanced(k, s);
+        let delta: [f64; N] = std::array::from_fn(|i| s * k.q[i]);
+        model.derivative(&y, &recursive::shifted_trig::<N>(cs, &delta), tau)
+    };
+    for s in 0..n {
+        if s > 0 {
+            cs = recursive::joint_trig::<N>(&model.local, &x.q);
+            k1 = model.derivative(x, &cs, tau);
+        }
+        let k2 = stage(x, &cs, &k1, 0.5 * dt);
+        let k3 = stage(x, &cs, &k2, 0.5 * dt);
+        let k4 = stage(x, &cs, &k3, dt);
+        let w = dt / 6.0;
+        for i in 0..N {
+            x.q[i] += w * (k1.q[i] + 2.0 * k2.q[i] + 2.0 * k3.q[i] + k4.q[i]);
+            x.qd[i] += w * (k1.qd[i] + 2.0 * k2.qd[i] + 2.0 * k3.qd[i] + k4.qd[i]);
+        }
+        x.input_work +=
+            w * (k1.input_work + 2.0 * k2.input_work + 2.0 * k3.input_work + k4.input_work);
+        x.friction_loss += w
+            * (k1.friction_loss
+                + 2.0 * k2.friction_loss
+                + 2.0 * k3.friction_loss
+                + k4.friction_loss);
+        x.stop_loss += w * (k1.stop_loss + 2.0 * k2.stop_loss + 2.0 * k3.stop_loss + k4.stop_loss);
+    }
 }
 
 #[cfg(test)]

@@ -184,7 +184,9 @@ fn gravity_is_the_gradient_of_the_potential_and_m_is_positive_definite() {
 #[test]
 fn free_swing_of_the_3dof_arm_conserves_energy() {
     // Friction and stops off (gravity takes the default arm past the θ2 stop, where the
-    // contact's kink is a separate matter, tested below); 10 s at the default 0.25 ms RK4.
+    // contact's kink is a separate matter, tested below); 10 s with the default integrator.
+    // The light inner links spin up to 58 rad/s here, so the substep rule takes up to six
+    // RK4 substeps per ms (one RK4 step per ms would drift by 2.4e-5).
     let chain = Builtin::ThreeDof.chain();
     let mut p = ArmParams::defaults_for(&chain);
     p.friction = vec![0.0; 3];
@@ -253,4 +255,283 @@ fn bad_parameters_name_the_variable() {
     let mut p = ArmParams::defaults_for(&chain);
     p.internal_step = 0.0;
     assert_eq!(ArmModel::new(&chain, p).unwrap_err().name, "internal_step");
+}
+
+/// Random bodies with products of inertia and a tilted gravity, so that nothing cancels.
+fn random_params(chain: &Chain, rng: &mut ChaCha8Rng) -> ArmParams {
+    let mut p = ArmParams::defaults_for(chain);
+    for body in &mut p.bodies {
+        let base = rng.random_range(0.01..0.1);
+        *body = Body {
+            mass: rng.random_range(0.2..4.0),
+            com: [
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+            ],
+            inertia: [
+                base,
+                base + 0.01,
+                base + 0.02,
+                rng.random_range(-0.004..0.004),
+                rng.random_range(-0.004..0.004),
+                rng.random_range(-0.004..0.004),
+            ],
+        };
+    }
+    p.gravity = [1.3, -2.1, -9.5];
+    p
+}
+
+#[test]
+fn the_integrators_accelerations_equal_m_inverse_of_the_bias_corrected_torques() {
+    // The hot path (one pass, joint 1 special-cased) against the general algorithms, which
+    // the pinocchio comparison checks: q̈ = M⁻¹(τ − rnea(q, q̇, 0)).
+    fn run<const N: usize>(model: &ArmModel, q: &[f64], qd: &[f64], tau: &[f64]) -> Vec<f64> {
+        let cs = recursive::joint_trig::<N>(&model.local, q);
+        let qd: [f64; N] = std::array::from_fn(|i| qd[i]);
+        let tau: [f64; N] = std::array::from_fn(|i| tau[i]);
+        recursive::accelerations::<N>(&model.local, &model.neg_g1, &cs, &qd, &tau).to_vec()
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut chains: Vec<Chain> = Builtin::ALL.iter().map(|b| b.chain()).collect();
+    chains.push(planar(&[0.4]));
+    chains.push(planar(&[0.4, 0.3, 0.2, 0.1]));
+    for chain in &chains {
+        let model = ArmModel::new(chain, random_params(chain, &mut rng)).unwrap();
+        let n = model.dof();
+        for _ in 0..50 {
+            let q: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let tau: Vec<f64> = (0..n).map(|_| rng.random_range(-20.0..20.0)).collect();
+            let got = with_dof!(n, run::<N>(&model, &q, &qd, &tau));
+            let m = nalgebra::DMatrix::from_fn(n, n, |i, j| model.mass_matrix(&q)[i][j]);
+            let bias = model.rnea(&q, &qd, &vec![0.0; n]);
+            let rhs = nalgebra::DVector::from_fn(n, |i, _| tau[i] - bias[i]);
+            let want = m.lu().solve(&rhs).unwrap();
+            for i in 0..n {
+                let err = (got[i] - want[i]).abs();
+                assert!(
+                    err < 1e-9 * (1.0 + want[i].abs()),
+                    "{} joint {i}: {} vs {}",
+                    chain.name,
+                    got[i],
+                    want[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn shifted_sine_and_cosine_equal_sin_cos() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for _ in 0..10_000 {
+        let theta: f64 = rng.random_range(-7.0..7.0);
+        // Both sides of the series' 0.05 rad limit.
+        let delta: f64 = rng.random_range(-0.2..0.2);
+        let cs = [(theta.cos(), theta.sin())];
+        let [(c, s)] = recursive::shifted_trig::<1>(&cs, &[delta]);
+        let (s_want, c_want) = (theta + delta).sin_cos();
+        assert!(
+            (c - c_want).abs() < 2e-15 && (s - s_want).abs() < 2e-15,
+            "θ {theta} δ {delta}"
+        );
+    }
+}
+
+/// A 3-dof arm on three SEA-like springs (988 N·m/rad, 1 N·m·s/rad) whose gear ends follow
+/// an abduction-like path, the torques held over each 1 ms step as the co-simulation holds
+/// them; returns the joint angles after every step. `push` adds a patient push on joint 2.
+fn spring_driven(
+    params: ArmParams,
+    target: impl Fn(f64) -> [f64; 3],
+    seconds: f64,
+) -> Vec<[f64; 3]> {
+    let chain = Builtin::ThreeDof.chain();
+    let model = ArmModel::new(&chain, params).unwrap();
+    let q0 = target(0.0);
+    // Springs pre-loaded with the weight at the start, as in the exercises.
+    let g0 = model.gravity_torques(&q0);
+    let mut arm = Arm::new(model, &q0, &[0.0; 3]);
+    let (k, c, h) = (988.0, 1.0, 1e-3);
+    let mut out = Vec::new();
+    for step in 0..(seconds / h).round() as usize {
+        let t = step as f64 * h;
+        let goal = target(t);
+        let s = *arm.state();
+        let mut inputs = ArmInputs::default();
+        for i in 0..3 {
+            inputs.spring_torque[i] = k * (goal[i] + g0[i] / k - s.q[i]) - c * s.qd[i];
+        }
+        if (2.0..3.0).contains(&t) {
+            inputs.interaction_torque[1] = 5.0;
+        }
+        arm.step(&inputs, h);
+        out.push([arm.state().q[0], arm.state().q[1], arm.state().q[2]]);
+    }
+    out
+}
+
+/// The former integrator's schedule: RK4 at 0.25 ms throughout.
+fn fixed_quarter_ms(p: ArmParams) -> ArmParams {
+    fixed_rk4(p, 2.5e-4)
+}
+
+/// RK4 at a fixed step `dt` whatever the state.
+fn fixed_rk4(mut p: ArmParams, dt: f64) -> ArmParams {
+    p.free_step = dt;
+    p.internal_step = dt;
+    p.max_step_angle = 1.0;
+    p
+}
+
+fn max_difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| (0..3).map(move |i| (x[i] - y[i]).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// Max joint-angle errors against RK4 at 10 µs of the default integrator, of the former
+/// fixed 0.25 ms RK4 and of 1 ms RK4 steps everywhere (no refinement).
+fn errors_against_a_fine_reference(
+    path: impl Fn(f64) -> [f64; 3] + Copy,
+    seconds: f64,
+) -> [f64; 3] {
+    let p = ArmParams::defaults_for(&Builtin::ThreeDof.chain());
+    let reference = spring_driven(fixed_rk4(p.clone(), 1e-5), path, seconds);
+    let new = spring_driven(p.clone(), path, seconds);
+    let old = spring_driven(fixed_quarter_ms(p.clone()), path, seconds);
+    let coarse = spring_driven(fixed_rk4(p, 1e-3), path, seconds);
+    [
+        max_difference(&new, &reference),
+        max_difference(&old, &reference),
+        max_difference(&coarse, &reference),
+    ]
+}
+
+#[test]
+fn one_rk4_step_per_ms_is_accurate_in_the_exercises_regime() {
+    // Abduction-like: joint angles sweeping ±0.3 rad at 0.25 Hz, joint 2 pushed at 2–3 s.
+    let path = |t: f64| {
+        let s = (std::f64::consts::TAU * 0.25 * t).sin();
+        [-0.349 + 0.2 * s, 0.698 + 0.3 * s, 0.3 * s]
+    };
+    let [new, old, _] = errors_against_a_fine_reference(path, 10.0);
+    println!(
+        "exercise-like 10 s, max |q − q_ref|: default {new:.2e} rad, former RK4 at 0.25 ms {old:.2e} rad"
+    );
+    // Far below the AksIM-2 encoders' least significant bit (2π/2²⁰ = 6e-6 rad).
+    assert!(new < 2e-7, "{new}");
+    assert!(old < new, "the reference is not finer than both");
+    // The arm really moved: about 0.3 rad in the first second.
+    let run = spring_driven(
+        ArmParams::defaults_for(&Builtin::ThreeDof.chain()),
+        path,
+        1.0,
+    );
+    let sweep = max_difference(&run[..1], &run[999..]);
+    assert!(sweep > 0.2, "the arm did not move: {sweep}");
+}
+
+#[test]
+fn near_and_in_stop_contact_the_step_is_refined_to_internal_step() {
+    // Joint 2's gear end is driven 0.1 rad below its lower stop (3°) and back: the link
+    // slams into the stiff stop (2e4 N·m/rad), rings and rests on it.
+    let lower = 3f64.to_radians();
+    let path = move |t: f64| {
+        let dip = if (1.0..2.5).contains(&t) { 0.25 } else { 0.0 };
+        [-0.349, lower + 0.15 - dip, 0.0]
+    };
+    let p = ArmParams::defaults_for(&Builtin::ThreeDof.chain());
+    let deepest = spring_driven(p, path, 4.0)
+        .iter()
+        .map(|q| q[1])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        deepest < lower - 1e-3,
+        "the joint never reached the stop ({deepest})"
+    );
+    let [new, old, coarse] = errors_against_a_fine_reference(path, 4.0);
+    println!(
+        "stop contact 4 s, max |q − q_ref|: default {new:.2e} rad, former RK4 at 0.25 ms {old:.2e} rad, 1 ms RK4 through the contact {coarse:.2e} rad"
+    );
+    // As accurate as the former integrator; 1 ms steps through the contact are not: the
+    // refinement is what keeps the contact right.
+    assert!(new < 1.5 * old, "{new} vs {old}");
+    assert!(coarse > 5.0 * new, "{coarse} vs {new}");
+}
+
+#[test]
+fn ten_1ms_steps_equal_one_10ms_step() {
+    let chain = Builtin::ThreeDof.chain();
+    let model = ArmModel::new(&chain, ArmParams::defaults_for(&chain)).unwrap();
+    let mut inputs = ArmInputs::default();
+    inputs.spring_torque[..3].copy_from_slice(&[3.0, 25.0, 4.0]);
+    // Starts near joint 2's lower stop so that the contact refinement is exercised too.
+    let q0 = [-0.3, 3f64.to_radians() + 0.02, 0.1];
+    let mut a = Arm::new(model.clone(), &q0, &[0.2, -0.8, 0.3]);
+    let mut b = a.clone();
+    for _ in 0..50 {
+        for _ in 0..10 {
+            a.step(&inputs, 1e-3);
+        }
+        b.step(&inputs, 1e-2);
+    }
+    assert_eq!(a.state(), b.state());
+    assert!(b.state().stop_loss > 0.0, "the stop was never touched");
+}
+
+#[test]
+fn a_slow_free_swing_at_one_rk4_step_per_ms_conserves_energy() {
+    // The exercises' regime: the arm released from rest at the start pose with friction and
+    // stops off swings under gravity alone (peak joint speeds of a few rad/s), one RK4 step
+    // per ms.
+    let chain = Builtin::ThreeDof.chain();
+    let mut p = ArmParams::defaults_for(&chain);
+    p.friction = vec![0.0; 3];
+    p.stop_stiffness = 0.0;
+    p.stop_damping = 0.0;
+    let model = ArmModel::new(&chain, p).unwrap();
+    let mut arm = Arm::new(model, &[-0.349, 0.698, 0.0], &[0.0; 3]);
+    let e0 = arm.energies();
+    let (mut max_drift, mut peak_ke, mut peak_qd) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..10_000 {
+        arm.step(&ArmInputs::default(), 1e-3);
+        let e = arm.energies();
+        max_drift = max_drift.max((e.balance - e0.balance).abs());
+        peak_ke = peak_ke.max(e.kinetic);
+        peak_qd = arm.state().qd[..3]
+            .iter()
+            .fold(peak_qd, |m, v| m.max(v.abs()));
+    }
+    let rel = max_drift / peak_ke;
+    println!(
+        "3-dof swing from rest, 10 s: max |ΔE| = {max_drift:.3e} J ({rel:.2e} of the peak kinetic energy {peak_ke:.2} J; peak speed {peak_qd:.1} rad/s)"
+    );
+    assert!(peak_ke > 1.0, "{peak_ke}");
+    assert!(rel < 1e-8, "energy drift {max_drift} J");
+}
+
+#[test]
+fn a_joint_coming_to_rest_stops_exactly() {
+    // Gravity off: the arm coasts against its friction; its speeds decay exponentially
+    // and end at exactly zero instead of in the slow subnormal range.
+    let chain = Builtin::ThreeDof.chain();
+    let mut p = ArmParams::defaults_for(&chain);
+    p.gravity = [0.0; 3];
+    p.friction = vec![5.0; 3];
+    let model = ArmModel::new(&chain, p).unwrap();
+    let mut arm = Arm::new(model, &[-0.349, 0.698, 0.0], &[0.3, -0.5, 0.6]);
+    for _ in 0..4000 {
+        arm.step(&ArmInputs::default(), 1.0e-2);
+    }
+    assert!(
+        arm.state().qd[..3].iter().all(|v| *v == 0.0),
+        "{:?}",
+        arm.state().qd
+    );
+    let moved = (arm.state().q[1] - 0.698).abs();
+    assert!(moved > 1e-3, "{moved}");
 }

@@ -261,10 +261,13 @@ impl Admittance {
         self.discrete.gains
     }
 
-    /// Changes the gains during a run (variable admittance); the state is kept.
+    /// Changes the gains during a run (variable admittance); the state is kept. The
+    /// discretisation (a matrix exponential) is recomputed only when a gain differs.
     pub fn set_gains(&mut self, gains: AdmittanceGains) -> Result<(), ParamError> {
         gains.validate(0)?;
-        self.discrete = Discrete::new(gains, self.discrete.h);
+        if gains != self.discrete.gains {
+            self.discrete = Discrete::new(gains, self.discrete.h);
+        }
         Ok(())
     }
 

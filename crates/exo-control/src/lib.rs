@@ -28,7 +28,7 @@ pub use epos4::{
     DriveMotor, EC45_INCREMENTS_PER_REV, EC90_INCREMENTS_PER_REV, Epos4, Epos4Inputs, Epos4Outputs,
     Epos4Params, Epos4State, Structure,
 };
-pub use trajectory::{Interpolation, Path, PushRelease};
+pub use trajectory::{Interpolation, Path, PathPosition, PushRelease};
 
 /// A parameter outside its allowed range; `name` is the field (and FMU variable) name.
 #[derive(Debug, Clone, PartialEq)]

@@ -155,21 +155,48 @@ impl Path {
 
     /// Value of channel `column` at time `t`.
     pub fn sample(&self, column: usize, t: f64, interpolation: Interpolation) -> f64 {
-        let (ts, ys) = (&self.times, &self.columns[column]);
+        self.value_at(column, self.locate(t, 0), interpolation)
+    }
+
+    /// Where `t` falls in the path, searching from the interval `hint` (the previous
+    /// call's): a player stepping forward by less than a row finds its interval in one or
+    /// two comparisons instead of a binary search over the whole table.
+    pub fn locate(&self, t: f64, hint: usize) -> PathPosition {
+        let ts = &self.times;
         let n = ts.len();
         if n == 1 || t <= ts[0] {
-            return ys[0];
+            return PathPosition::Start;
         }
         if t >= ts[n - 1] {
-            return ys[n - 1];
+            return PathPosition::End;
         }
-        // Index of the interval [ts[i], ts[i+1]) that contains t.
-        let i = ts.partition_point(|&x| x <= t) - 1;
-        let dt = ts[i + 1] - ts[i];
-        let s = (t - ts[i]) / dt;
+        // The interval [ts[i], ts[i+1]) that contains t (times increase strictly).
+        let inside = |i: usize| i + 1 < n && ts[i] <= t && t < ts[i + 1];
+        let index = if inside(hint) {
+            hint
+        } else if inside(hint + 1) {
+            hint + 1
+        } else {
+            ts.partition_point(|&x| x <= t) - 1
+        };
+        PathPosition::Interval {
+            index,
+            fraction: (t - ts[index]) / (ts[index + 1] - ts[index]),
+        }
+    }
+
+    /// Value of channel `column` at a position from [`Path::locate`].
+    pub fn value_at(&self, column: usize, at: PathPosition, interpolation: Interpolation) -> f64 {
+        let ys = &self.columns[column];
+        let (i, s) = match at {
+            PathPosition::Start => return ys[0],
+            PathPosition::End => return ys[ys.len() - 1],
+            PathPosition::Interval { index, fraction } => (index, fraction),
+        };
         match interpolation {
             Interpolation::Linear => ys[i] + s * (ys[i + 1] - ys[i]),
             Interpolation::Cubic => {
+                let dt = self.times[i + 1] - self.times[i];
                 let m = &self.slopes[column];
                 let (s2, s3) = (s * s, s * s * s);
                 let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
@@ -178,6 +205,33 @@ impl Path {
                 let h11 = s3 - s2;
                 h00 * ys[i] + h10 * dt * m[i] + h01 * ys[i + 1] + h11 * dt * m[i + 1]
             }
+        }
+    }
+}
+
+/// Where a time falls in a [`Path`] (see [`Path::locate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PathPosition {
+    /// At or before the first row: the first value is held.
+    Start,
+    /// At or after the last row: the last value is held.
+    End,
+    /// Inside the interval from row `index` to `index + 1`, at `fraction` ∈ [0, 1).
+    Interval {
+        /// First row of the interval.
+        index: usize,
+        /// (t − t_index)/(t_index+1 − t_index).
+        fraction: f64,
+    },
+}
+
+impl PathPosition {
+    /// The interval's first row (0 before the path, the last interval's after it): the
+    /// hint for the next [`Path::locate`].
+    pub fn hint(self) -> usize {
+        match self {
+            PathPosition::Interval { index, .. } => index,
+            _ => 0,
         }
     }
 }

@@ -62,3 +62,32 @@ fn push_impulse_is_the_integral_of_its_torque() {
     assert_eq!(p.torque_at(1.7), -3.0);
     assert!(PushRelease { ramp: 1.0, ..p }.validate().is_err());
 }
+
+#[test]
+fn a_cursor_finds_the_same_interval_as_the_binary_search() {
+    // An uneven table; times played forward at 1 ms (the player's case), then jumping back
+    // and far ahead (a restored state, a changed start time): the hinted search must give
+    // exactly what the plain binary search gives.
+    let text: String = std::iter::once("t,q\n".to_string())
+        .chain((0..40).map(|k| {
+            let t = 0.05 * k as f64 + 0.01 * (k % 3) as f64;
+            format!("{t},{}\n", (3.0 * t).sin())
+        }))
+        .collect();
+    let p = Path::from_csv(&text).unwrap();
+    let mut hint = 0;
+    let mut times: Vec<f64> = (0..2100).map(|k| k as f64 * 1e-3 - 0.05).collect();
+    times.extend([0.7, 0.05, 1.93, 0.0, 2.5, 1.0]);
+    for t in times {
+        let at = p.locate(t, hint);
+        for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
+            assert_eq!(
+                p.value_at(0, at, interpolation),
+                p.sample(0, t, interpolation),
+                "t = {t}, hint {hint}"
+            );
+        }
+        assert_eq!(at, p.locate(t, 0), "t = {t}");
+        hint = at.hint();
+    }
+}

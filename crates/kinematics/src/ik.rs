@@ -6,7 +6,7 @@ use anyhow::bail;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
 use crate::anfis::{IkNetworks, Scratch};
-use crate::chain::{Chain, Convention, Limits};
+use crate::chain::{Chain, CompiledChain, Convention, Limits};
 use crate::refine::{Outcome, Refinement, Target};
 
 /// Geometry of the 2-dof scapular chain: `x = a2·c2·c1 − d2·s1`, `y = a2·c2·s1 + d2·c1`,
@@ -275,6 +275,8 @@ pub struct AnfisIk {
     nets: IkNetworks,
     scratch: Vec<Scratch>,
     limits: Vec<Limits>,
+    /// The networks' chain multiplied out for the refinement's FK.
+    fast: CompiledChain,
     /// Settings of the refinement stage.
     pub refinement: Refinement,
 }
@@ -284,10 +286,12 @@ impl AnfisIk {
     pub fn new(nets: IkNetworks) -> Self {
         let scratch = nets.joints.iter().map(|(_, n)| n.scratch()).collect();
         let limits = nets.chain.limits();
+        let fast = CompiledChain::new(&nets.chain);
         Self {
             nets,
             scratch,
             limits,
+            fast,
             refinement: Refinement::default(),
         }
     }
@@ -315,25 +319,44 @@ impl AnfisIk {
 
     /// The network output refined on the forward kinematics (position and end-effector y
     /// axis of `pose`), continuous with `previous` (the last output along a path; `None` at
-    /// the start). Allocation-free for up to [`crate::refine::MAX_DOF`] joints.
+    /// the start). Along a smooth path the networks are evaluated only when the continuation
+    /// from `previous` does not settle ([`Refinement::solve_with`]). Allocation-free for up to
+    /// [`crate::refine::MAX_DOF`] joints.
     pub fn solve_refined_into(
         &mut self,
         pose: &Isometry3<f64>,
         previous: Option<&[f64]>,
         out: &mut [f64],
     ) -> Outcome {
-        let mut seed = [0.0; crate::refine::MAX_DOF];
-        let n = self.limits.len();
-        self.solve_into(pose, &mut seed[..n]);
-        let target = Target::from_isometry(pose);
-        self.refinement.solve(
-            &self.nets.chain,
-            &self.limits,
-            &target,
-            &seed[..n],
-            previous,
-            out,
-        )
+        let features = self.nets.repr.features(pose);
+        self.solve_refined_target(&features, &Target::from_isometry(pose), previous, out)
+    }
+
+    /// [`AnfisIk::solve_refined_into`] for network inputs and a target given separately, as
+    /// an FMU receives them: e.g. position and y axis interpolated channel by channel, which
+    /// no configuration reaches exactly (the refinement then ends at the least-squares
+    /// optimum).
+    pub fn solve_refined_target(
+        &mut self,
+        features: &[f64; 6],
+        target: &Target,
+        previous: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Outcome {
+        let Self {
+            nets,
+            scratch,
+            limits,
+            fast,
+            refinement,
+        } = self;
+        let seed = |s: &mut [f64]| {
+            s.fill(f64::NAN);
+            for ((j, net), sc) in nets.joints.iter().zip(scratch.iter_mut()) {
+                s[*j] = limits[*j].clamp(net.eval_with(features, sc));
+            }
+        };
+        refinement.solve_with(fast, limits, target, seed, previous, out)
     }
 
     /// Solves a whole path, each sample refined from the network output and continuous with

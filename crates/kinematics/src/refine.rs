@@ -20,17 +20,22 @@
 //!   whose gradient pushes it outward is held fixed for that step (a one-step active set), so
 //!   an unreachable pose ends at the nearest configuration inside the limits in the weighted
 //!   least-squares sense, never outside them.
-//! * **Continuity** ([`Refinement::solve`]): the refinement runs twice, from the seed (the
-//!   network's output) and from the previous output; of the results that reach the pose, the
-//!   one nearest the previous output wins, otherwise the one with the lower residual. So
-//!   directions the pose determines badly are resolved continuously, and a seed on the wrong
-//!   side of a fold cannot make the output jump.
+//! * **Stopping**: below `tolerance`, or once the residual is orthogonal to the free Jacobian
+//!   columns (`stationarity`): the least-squares optimum of a target no configuration reaches
+//!   exactly, e.g. position and axis interpolated separately between path rows. Without the
+//!   second test such a target spent the whole budget on rejected steps at every call.
+//! * **Continuity** ([`Refinement::solve_with`]): the refinement runs from the previous output
+//!   and, unless that run settles close by on a reaching result (continuation: smooth tracking,
+//!   two Gauss–Newton steps, the seed never computed), also from the seed (the network's
+//!   output); of the results that reach the pose, the one nearest the previous output wins,
+//!   otherwise the one with the lower residual. So directions the pose determines badly are
+//!   resolved continuously, and a seed on the wrong side of a fold cannot make the output jump.
 //!
 //! Allocation-free for chains up to [`MAX_DOF`] joints: it runs once per 1 ms control step.
 
 use nalgebra::{Isometry3, Vector3};
 
-use crate::chain::{Chain, Limits};
+use crate::chain::{JointFrames, Limits};
 
 /// Largest number of joints the refinement handles (fixed-size work arrays).
 pub const MAX_DOF: usize = 6;
@@ -72,17 +77,25 @@ pub struct Outcome {
     pub position_residual: f64,
     /// Angle between the target and the reached y axis \[rad\]; 0 for a position-only target.
     pub axis_residual: f64,
-    /// Levenberg–Marquardt trial steps taken (both runs of [`Refinement::solve`]).
+    /// Levenberg–Marquardt trial steps taken (all runs of [`Refinement::solve`]).
     pub iterations: usize,
     /// Position within `reach_tolerance` and axis within `reach_tolerance / axis_length`.
     pub reachable: bool,
+    /// The seed was asked for and refined; `false` when the continuation from the previous
+    /// output was accepted on its own (see [`Refinement::solve_with`]).
+    pub seeded: bool,
+    /// The output is a fixed point of [`Refinement::solve_with`] for this target: its final
+    /// evaluation passed the convergence tests and it reaches the pose, so a call with the
+    /// same target and this output as `previous` returns it unchanged, without the seed.
+    pub fixed_point: bool,
 }
 
 /// Settings of the refinement (see the module documentation).
 ///
-/// Budget per call: `max_iterations` trial steps from the seed and as many from the previous
-/// output; ×4 from the seed at the start of a path; ×4 more for the better run while the pose
-/// is out of reach.
+/// Budget per call: `max_iterations` trial steps from the previous output and as many from
+/// the seed (×4 from the seed at the start of a path), ×4 more for the better run while the
+/// pose is out of reach. A run stops early once it has converged (`tolerance`,
+/// `stationarity`), so the budget is spent only where the iteration does not settle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refinement {
     /// Trial steps per run when there is a previous output to start from; the first sample
@@ -94,8 +107,22 @@ pub struct Refinement {
     pub axis_length: f64,
     /// A run stops once the weighted residual is below this \[m\].
     pub tolerance: f64,
+    /// A run also stops once the residual is orthogonal to the Jacobian within this cosine,
+    /// `|J_iᵀ r| ≤ stationarity · |J_i| · |r|` for every joint not held on a stop: the
+    /// least-squares optimum of a target that no configuration reaches exactly — position
+    /// and axis interpolated separately between path rows, rounded inputs, a pose out of
+    /// reach. There the residual cannot fall below `tolerance`, and without this test every
+    /// run would spend its whole budget on rejected steps. At the stop the distance from
+    /// the optimum is below `stationarity · κ · |r|` in the residual's metric (κ the
+    /// Jacobian's condition number, < 100 on the shipped chains).
+    pub stationarity: f64,
     /// Largest weighted residual still reported as reachable \[m\].
     pub reach_tolerance: f64,
+    /// Continuation: a run from the previous output that converges to a reaching result no
+    /// farther than this from the previous output (largest joint move \[rad\]) is accepted
+    /// without the seed; larger moves, non-convergence and unreachable poses fall back to
+    /// both runs (see [`Refinement::solve_with`]).
+    pub continuation_step: f64,
 }
 
 impl Default for Refinement {
@@ -104,32 +131,58 @@ impl Default for Refinement {
             max_iterations: 8,
             axis_length: 0.25,
             tolerance: 1e-12,
+            stationarity: 1e-7,
             reach_tolerance: 1e-5,
+            continuation_step: 0.1,
         }
     }
 }
 
-/// Work arrays of one evaluation: residual, Jacobian (column-major, 6 × n), cost.
+/// Work arrays of one evaluation: residual, Jacobian (column-major, 6 × n), cost, and the
+/// reached position and y axis.
 struct Eval {
     r: [f64; 6],
     j: [[f64; 6]; MAX_DOF],
     rows: usize,
     cost: f64,
+    p: Vector3<f64>,
+    y: Vector3<f64>,
 }
 
+/// Result of one damped Gauss–Newton run ([`Refinement::refine`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    /// Final cost `|r|²` \[m²\].
+    pub cost: f64,
+    /// Trial steps taken.
+    pub steps: usize,
+    /// The final point passed a convergence test (residual below `tolerance`, or residual
+    /// orthogonal to the free Jacobian columns); `false` when the budget or the damping ran
+    /// out, or steps fell below rounding first.
+    pub converged: bool,
+}
+
+/// Initial Levenberg damping relative to the largest diagonal entry of `JᵀJ`: from a seed
+/// (possibly far off) the first steps are cautious; from the previous output, a short
+/// distance away along a path, nearly plain Gauss–Newton, which converges quadratically
+/// (rejected steps raise the damping as usual).
+const DAMPING_FROM_SEED: f64 = 1e-3;
+const DAMPING_FROM_PREVIOUS: f64 = 1e-6;
+
 impl Refinement {
-    fn eval(&self, chain: &Chain, target: &Target, q: &[f64], jacobian: bool) -> Eval {
+    fn eval(&self, chain: &impl JointFrames, target: &Target, q: &[f64], jacobian: bool) -> Eval {
         let mut origins = [Vector3::zeros(); MAX_DOF];
         let mut axes = [Vector3::zeros(); MAX_DOF];
-        let t = chain.fk_with_axes(q, &mut origins, &mut axes);
-        let p = t.translation.vector;
-        let y = t.rotation * Vector3::y();
+        let (p, rot) = chain.frames(q, &mut origins, &mut axes);
+        let y = rot.column(1).into_owned();
         let dp = target.position - p;
         let mut e = Eval {
             r: [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0],
             j: [[0.0; 6]; MAX_DOF],
             rows: 3,
             cost: 0.0,
+            p,
+            y,
         };
         if let Some(ys) = target.axis {
             let dy = (ys - y) * self.axis_length;
@@ -150,35 +203,56 @@ impl Refinement {
         e
     }
 
-    /// Residuals and reachability of a given configuration (any IK method's output).
-    pub fn status(&self, chain: &Chain, target: &Target, q: &[f64]) -> Outcome {
-        let t = chain.fk(q);
-        let position_residual = (target.position - t.translation.vector).norm();
-        let axis_residual = target.axis.map_or(0.0, |ys| {
-            let y = t.rotation * Vector3::y();
-            ys.cross(&y).norm().atan2(ys.dot(&y))
-        });
+    /// Residuals and reachability from a reached position and y axis.
+    fn outcome(&self, target: &Target, p: &Vector3<f64>, y: &Vector3<f64>) -> Outcome {
+        let position_residual = (target.position - p).norm();
+        let axis_residual = target
+            .axis
+            .map_or(0.0, |ys| ys.cross(y).norm().atan2(ys.dot(y)));
         Outcome {
             position_residual,
             axis_residual,
             iterations: 0,
             reachable: position_residual <= self.reach_tolerance
                 && axis_residual * self.axis_length <= self.reach_tolerance,
+            seeded: false,
+            fixed_point: false,
         }
+    }
+
+    /// Residuals and reachability of a given configuration (any IK method's output).
+    pub fn status(&self, chain: &impl JointFrames, target: &Target, q: &[f64]) -> Outcome {
+        let e = self.eval(chain, target, q, false);
+        self.outcome(target, &e.p, &e.y)
     }
 
     /// Damped Gauss–Newton iterations from `q` (in place, kept inside `limits`); returns the
     /// final cost `|r|²` and the number of trial steps.
-    // Index loops read like the matrix algebra they implement.
-    #[allow(clippy::needless_range_loop)]
     pub fn refine(
         &self,
-        chain: &Chain,
+        chain: &impl JointFrames,
         limits: &[Limits],
         target: &Target,
         q: &mut [f64],
         max_iterations: usize,
     ) -> (f64, usize) {
+        let (run, _) = self.run(chain, limits, target, q, max_iterations, DAMPING_FROM_SEED);
+        (run.cost, run.steps)
+    }
+
+    /// [`Refinement::refine`] with the convergence flag, the initial damping (relative to the
+    /// largest diagonal entry of `JᵀJ`) and the final evaluation.
+    // Index loops read like the matrix algebra they implement.
+    #[allow(clippy::needless_range_loop)]
+    fn run(
+        &self,
+        chain: &impl JointFrames,
+        limits: &[Limits],
+        target: &Target,
+        q: &mut [f64],
+        max_iterations: usize,
+        initial_damping: f64,
+    ) -> (Run, Eval) {
         let n = q.len();
         assert!(
             n <= MAX_DOF && n == limits.len(),
@@ -189,10 +263,22 @@ impl Refinement {
         }
         let mut cur = self.eval(chain, target, q, true);
         let tol2 = self.tolerance * self.tolerance;
+        // Rounding of the residual: the FK's coordinates carry tens of ulps after the chain
+        // of link products (measured: the gradient stalls at |J_iᵀr|/|J_i| ≈ 1e-15 m on the
+        // 3-dof chain). Below this no column sees the residual, whatever its size.
+        let floor = 64.0 * f64::EPSILON * (target.position.norm() + self.axis_length);
         let mut lambda = -1.0;
         let mut trial = [0.0; MAX_DOF];
         let mut steps = 0;
-        while steps < max_iterations && cur.cost > tol2 {
+        let mut converged = false;
+        loop {
+            if cur.cost <= tol2 {
+                converged = true;
+                break;
+            }
+            if steps >= max_iterations {
+                break;
+            }
             // Normal equations JᵀJ and gradient Jᵀr.
             let mut a = [[0.0; MAX_DOF]; MAX_DOF];
             let mut g = [0.0; MAX_DOF];
@@ -211,13 +297,20 @@ impl Refinement {
             }
             let scale = (0..n).map(|i| a[i][i]).fold(0.0, f64::max).max(1e-12);
             if lambda < 0.0 {
-                lambda = 1e-3 * scale;
+                lambda = initial_damping * scale;
             }
             // A joint on a stop that the gradient pushes outward stays there this step.
             let mut free = [true; MAX_DOF];
             for i in 0..n {
                 let (l, v) = (limits[i], q[i]);
                 free[i] = !((v <= l.lower && g[i] < 0.0) || (v >= l.upper && g[i] > 0.0));
+            }
+            // Stationary (the optimality condition of the bounded least-squares problem): no
+            // free joint's column sees the residual beyond `stationarity` and rounding.
+            let seen = self.stationarity * cur.cost.sqrt() + floor;
+            if (0..n).all(|i| !free[i] || g[i] * g[i] <= a[i][i] * seen * seen) {
+                converged = true;
+                break;
             }
             for i in 0..n {
                 for k in 0..n {
@@ -246,6 +339,8 @@ impl Refinement {
                 cur = next;
                 lambda /= 10.0;
                 if moved < 1e-15 {
+                    // Steps below rounding: nothing left to gain, although the tests above
+                    // did not pass (so the point is not reported as converged).
                     break;
                 }
             } else {
@@ -255,16 +350,20 @@ impl Refinement {
                 }
             }
         }
-        (cur.cost, steps)
+        let run = Run {
+            cost: cur.cost,
+            steps,
+            converged,
+        };
+        (run, cur)
     }
 
-    /// Refined joint angles for `target`, written to `out`: runs from `seed` (e.g. the ANFIS
-    /// output) and, when given, from `previous` (the last output), and keeps the reaching
-    /// result nearest `previous` (see the module documentation). Never writes a non-finite
-    /// value: non-finite seeds start from the range centre.
+    /// Refined joint angles for `target`, written to `out`, from `seed` (e.g. the ANFIS
+    /// output) and, when given, `previous` (the last output); see
+    /// [`Refinement::solve_with`], which asks for the seed only when it is needed.
     pub fn solve(
         &self,
-        chain: &Chain,
+        chain: &impl JointFrames,
         limits: &[Limits],
         target: &Target,
         seed: &[f64],
@@ -272,52 +371,118 @@ impl Refinement {
         out: &mut [f64],
     ) -> Outcome {
         let n = out.len();
+        self.solve_with(
+            chain,
+            limits,
+            target,
+            |s| s.copy_from_slice(&seed[..n]),
+            previous,
+            out,
+        )
+    }
+
+    /// Refined joint angles for `target`, written to `out`. Never writes a non-finite value:
+    /// non-finite seeds start from the range centre.
+    ///
+    /// * **Continuation** (with `previous`, the last output along a path): a run from
+    ///   `previous` first. If it converges, reaches the pose and moves no joint farther than
+    ///   `continuation_step`, it is the answer and `seed` is never called — the common case
+    ///   of smooth tracking, where a couple of Gauss–Newton steps suffice and the network
+    ///   evaluation would be wasted.
+    /// * **Otherwise** (first sample, a jump, near-singular stretches where the short run
+    ///   does not settle, an unreachable pose): `seed` writes the seed (e.g. evaluates the
+    ///   networks) and a run starts from it; of the results that reach the pose, the one
+    ///   nearest `previous` wins, otherwise the one with the lower residual, which gets ×4
+    ///   the budget more if it has not converged (see the module documentation).
+    ///
+    /// Both branches give the answer the two-run rule would give: inside the limits the
+    /// shipped chains have one solution per reachable pose with its axis, so a reaching run
+    /// from `previous` that stayed close is the result nearest `previous`.
+    pub fn solve_with(
+        &self,
+        chain: &impl JointFrames,
+        limits: &[Limits],
+        target: &Target,
+        seed: impl FnOnce(&mut [f64]),
+        previous: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Outcome {
+        let n = out.len();
+        let reach = self.reach_tolerance * self.reach_tolerance;
+        let mut iterations = 0;
+        let mut from_previous = None;
+        if let Some(prev) = previous {
+            let mut b = [0.0; MAX_DOF];
+            b[..n].copy_from_slice(&prev[..n]);
+            let (run, e) = self.run(
+                chain,
+                limits,
+                target,
+                &mut b[..n],
+                self.max_iterations,
+                DAMPING_FROM_PREVIOUS,
+            );
+            iterations += run.steps;
+            let moved = (0..n).map(|i| (b[i] - prev[i]).abs()).fold(0.0, f64::max);
+            if run.converged && run.cost <= reach && moved <= self.continuation_step {
+                out.copy_from_slice(&b[..n]);
+                let mut outcome = self.outcome(target, &e.p, &e.y);
+                outcome.iterations = iterations;
+                outcome.fixed_point = true;
+                return outcome;
+            }
+            from_previous = Some((b, run, e));
+        }
         let mut a = [0.0; MAX_DOF];
-        a[..n].copy_from_slice(&seed[..n]);
+        seed(&mut a[..n]);
         let first_iterations = if previous.is_some() {
             self.max_iterations
         } else {
             4 * self.max_iterations
         };
-        let (cost_a, it_a) = self.refine(chain, limits, target, &mut a[..n], first_iterations);
-        let mut iterations = it_a;
-        let mut best = a;
-        if let Some(prev) = previous {
-            let mut b = [0.0; MAX_DOF];
-            b[..n].copy_from_slice(&prev[..n]);
-            let (cost_b, it_b) =
-                self.refine(chain, limits, target, &mut b[..n], self.max_iterations);
-            iterations += it_b;
-            let reach = self.reach_tolerance * self.reach_tolerance;
+        let (run_a, e_a) = self.run(
+            chain,
+            limits,
+            target,
+            &mut a[..n],
+            first_iterations,
+            DAMPING_FROM_SEED,
+        );
+        iterations += run_a.steps;
+        let (mut best, mut best_run, mut best_eval) = (a, run_a, e_a);
+        if let (Some(prev), Some((b, run_b, e_b))) = (previous, from_previous) {
             let dist =
                 |q: &[f64; MAX_DOF]| -> f64 { (0..n).map(|i| (q[i] - prev[i]).powi(2)).sum() };
-            let take_b = match (cost_a <= reach, cost_b <= reach) {
+            let take_b = match (run_a.cost <= reach, run_b.cost <= reach) {
                 (true, true) => dist(&b) <= dist(&a),
                 (false, true) => true,
                 (true, false) => false,
-                (false, false) => cost_b <= cost_a,
+                (false, false) => run_b.cost <= run_a.cost,
             };
             if take_b {
-                best = b;
+                (best, best_run, best_eval) = (b, run_b, e_b);
             }
         }
         // Far from a reachable pose Gauss–Newton converges only linearly: give the better
         // run more steps, so that an unreachable pose ends at the nearest configuration
         // instead of wherever the budget ran out (costs time only while out of reach).
-        let best_cost = self.eval(chain, target, &best[..n], false).cost;
-        if best_cost > self.reach_tolerance * self.reach_tolerance {
-            let (_, it) = self.refine(
+        if best_run.cost > reach && !best_run.converged {
+            let (run, e) = self.run(
                 chain,
                 limits,
                 target,
                 &mut best[..n],
                 4 * self.max_iterations,
+                DAMPING_FROM_SEED,
             );
-            iterations += it;
+            iterations += run.steps;
+            (best_run, best_eval) = (run, e);
         }
         out.copy_from_slice(&best[..n]);
-        let mut outcome = self.status(chain, target, out);
+        let mut outcome = self.outcome(target, &best_eval.p, &best_eval.y);
         outcome.iterations = iterations;
+        outcome.seeded = true;
+        outcome.fixed_point = best_run.converged && best_run.cost <= reach;
         outcome
     }
 }
@@ -460,5 +625,129 @@ mod tests {
         assert!(o.reachable, "{o:?}");
         let step = (0..3).map(|i| (out[i] - prev[i]).abs()).fold(0.0, f64::max);
         assert!(step < 0.01, "output moved {step} rad from the previous one");
+    }
+    /// A target no configuration reaches exactly: the pose of `q` with the position moved
+    /// 1 µm off (as interpolating position and axis separately does).
+    fn least_squares_target(chain: &crate::chain::Chain, q: &[f64]) -> Target {
+        let mut t = Target::from_isometry(&chain.fk(q));
+        t.position += Vector3::new(0.6e-6, -0.5e-6, 0.62e-6);
+        t
+    }
+
+    #[test]
+    fn a_least_squares_target_converges_in_a_few_steps_to_a_stationary_point() {
+        let r = Refinement::default();
+        let chain = Builtin::ThreeDof.chain();
+        let lim = chain.limits();
+        let truth = [0.2, 1.3, 0.6];
+        let target = least_squares_target(&chain, &truth);
+        // From 1e-3 rad off, the previous output of a fast path.
+        let mut q = [0.201, 1.299, 0.601];
+        let (run, _) = r.run(&chain, &lim, &target, &mut q, 8, DAMPING_FROM_PREVIOUS);
+        assert!(run.converged && run.steps <= 3, "{run:?}");
+        // The residual is the offset (it cannot go), and the cost is stationary: central
+        // differences of the cost vanish next to their size 1 mrad away.
+        assert!(
+            run.cost.sqrt() > 1e-7 && run.cost.sqrt() < 1.1e-6,
+            "{run:?}"
+        );
+        let cost = |q: &[f64]| r.eval(&chain, &target, q, false).cost;
+        for i in 0..3 {
+            let h = 1e-6;
+            let (mut qp, mut qm) = (q, q);
+            qp[i] += h;
+            qm[i] -= h;
+            let g = (cost(&qp) - cost(&qm)) / (2.0 * h);
+            let (mut fp, mut fm) = ([0.201, 1.299, 0.601], [0.201, 1.299, 0.601]);
+            fp[i] += h;
+            fm[i] -= h;
+            let g0 = (cost(&fp) - cost(&fm)) / (2.0 * h);
+            assert!(
+                g.abs() < 1e-9 * g0.abs().max(1e-6),
+                "joint {i}: {g:e} vs {g0:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn continuation_skips_the_seed_along_a_path_and_agrees_with_both_runs() {
+        let chain = Builtin::ThreeDof.chain();
+        let lim = chain.limits();
+        let r = Refinement::default();
+        // Both runs every sample: no continuation move is small enough.
+        let both = Refinement {
+            continuation_step: -1.0,
+            ..r
+        };
+        let seed = [0.0, 1.0, 0.0];
+        let (mut prev_c, mut prev_b) = ([0.0; 3], [0.0; 3]);
+        let mut seeds_asked = 0;
+        for k in 0..400 {
+            let s = k as f64 * 1e-3;
+            let q = [0.3 * (2.0 * s).sin(), 1.2 + 0.4 * s, 0.5 - 0.3 * s];
+            let target = least_squares_target(&chain, &q);
+            let (mut out_c, mut out_b) = ([0.0; 3], [0.0; 3]);
+            let first = k == 0;
+            let o = r.solve_with(
+                &chain,
+                &lim,
+                &target,
+                |x| {
+                    seeds_asked += 1;
+                    x.copy_from_slice(&seed);
+                },
+                (!first).then_some(&prev_c[..]),
+                &mut out_c,
+            );
+            assert!(
+                o.reachable && o.fixed_point && o.seeded == first,
+                "{k}: {o:?}"
+            );
+            assert!(first || o.iterations <= 3, "{k}: {o:?}");
+            let ob = both.solve(
+                &chain,
+                &lim,
+                &target,
+                &seed,
+                (!first).then_some(&prev_b[..]),
+                &mut out_b,
+            );
+            assert!(ob.seeded);
+            for j in 0..3 {
+                assert!(
+                    (out_c[j] - out_b[j]).abs() < 1e-12,
+                    "{k}: {out_c:?} {out_b:?}"
+                );
+            }
+            // Its own output as the previous one: the same answer, no step, no seed.
+            let mut again = [0.0; 3];
+            let oa = r.solve_with(
+                &chain,
+                &lim,
+                &target,
+                |_| panic!("seed"),
+                Some(&out_c),
+                &mut again,
+            );
+            assert!(
+                again == out_c && oa.iterations == 0 && !oa.seeded,
+                "{k}: {oa:?}"
+            );
+            (prev_c, prev_b) = (out_c, out_b);
+        }
+        assert_eq!(seeds_asked, 1, "the seed only at the start");
+        // A jump beyond continuation_step (here a previous output far from the pose) asks
+        // for the seed again.
+        let target = least_squares_target(&chain, &[0.1, 1.0, 0.2]);
+        let mut out = [0.0; 3];
+        let o = r.solve(
+            &chain,
+            &lim,
+            &target,
+            &[0.1, 1.0, 0.2],
+            Some(&[-0.6, 2.5, 1.2]),
+            &mut out,
+        );
+        assert!(o.seeded && o.reachable, "{o:?}");
     }
 }

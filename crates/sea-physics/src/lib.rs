@@ -15,10 +15,13 @@
 //! default preset, serde), `validate()` returning a [`ParamError`] that names the
 //! offending field by its snake_case name, a state struct, typed inputs and outputs,
 //! and a component with `new(params)`, `step(&mut self, &inputs, h)` and
-//! `outputs(&self, &inputs)`. `step` advances by the communication step `h` using a
-//! fixed internal RK4 step (`params.internal_step`); inputs are held constant over `h`
-//! (zero-order hold, as an FMI master does), so ten steps of 1 ms and one step of
-//! 10 ms give the same state up to floating-point rounding.
+//! `outputs(&self, &inputs)`. `step` advances by the communication step `h` with the
+//! inputs held constant over `h` (zero-order hold, as an FMI master does): the load with a
+//! fixed internal RK4 step (`params.internal_step`), so ten steps of 1 ms and one step of
+//! 10 ms give the same state up to floating-point rounding; the motor exactly where it is
+//! linear over the step and with RK4 only where it is not (see [`motor::Motor::step`]), so
+//! step sizes agree to rounding where it is linear and to the RK4's error elsewhere; the
+//! spring's hysteresis in closed form.
 //!
 //! ## Coupling convention (the README copies this)
 //!
@@ -56,6 +59,7 @@ pub mod signals;
 pub mod spring;
 
 mod integrate;
+mod linear;
 
 pub use drivetrain::{Drivetrain, DrivetrainOutputs, DrivetrainParams};
 pub use encoder::{AksimEncoder, EncoderMounting, wrap_to_pi};
@@ -63,7 +67,7 @@ pub use harmonic_drive::{
     HarmonicDrive, HarmonicDriveInputs, HarmonicDriveOutputs, HarmonicDriveParams,
 };
 pub use load::{Load, LoadInputs, LoadMode, LoadOutputs, LoadParams, LoadState};
-pub use motor::{Motor, MotorInputs, MotorOutputs, MotorParams, MotorPreset, MotorState};
+pub use motor::{Motor, MotorInputs, MotorOutputs, MotorParams, MotorPreset, MotorState, StepKind};
 pub use signals::{Chirp, ChirpSweep, Constant, RampedSteps, Sine, Step, Stimulus};
 pub use spring::{Spring, SpringInputs, SpringOutputs, SpringParams, SpringPreset, SpringState};
 

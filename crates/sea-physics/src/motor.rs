@@ -28,7 +28,27 @@
 //!   the energy bookkeeping exact through the magnetic energy ½·L·i². The inductance
 //!   must therefore be positive (it sets the electrical time constant L/R ≈ 0.5 ms that
 //!   the current follows when the voltage saturates; the default 0.1 ms internal step
-//!   resolves it).
+//!   resolves it; the exact step of [`Motor::step`] integrates it in closed form).
+//!
+//! ## Integration
+//!
+//! With the inputs held over a communication step the motor is linear time-invariant
+//! wherever one electrical regime (current loop, or the supply saturated at ±V_s) holds
+//! for the whole step and the friction slides (|ω| ≥ 14·ω_reg, where tanh is ±1 to
+//! 1.4e-12). [`Motor::step`] then takes the exact solution: the matrix exponential of the
+//! linear system, and every accumulator (∫ω, ∫i, ∫ω², ∫ω·i, ∫i² and the thermal filter)
+//! as an exact integral (Van Loan), all computed once per step size and cached. Whether
+//! the regime holds is decided exactly, not by sampling: within a regime speed and voltage
+//! demand are a constant plus two exponentials (or a line and an exponential), whose slope
+//! changes sign at most once per step, so values and slopes at both ends decide (with an
+//! a-priori voltage bound and a braking bound on the speed tried first). Near standstill
+//! in the current loop the current stays exact and only the friction is integrated, by RK4
+//! on sub-steps sized by the friction's stiffness and by the speed's travel across the
+//! tanh. A step in which the supply limit switches in or out, or that is saturated near
+//! standstill, falls back to the full RK4 on `internal_step` ([`Motor::step_rk4`]).
+//! [`Motor::last_step_kind`] says which a step took. Against an RK4 on a 1e-6 s step the
+//! exact step is as accurate as the full RK4 on 1e-4 s (tested); the full RK4 costs about
+//! ten times as much.
 //!
 //! ## Sign convention
 //!
@@ -42,6 +62,8 @@
 //! ∫(k_e − k_t)·ω·i dt`. The last term is zero for an ideal machine (k_e = k_t in SI);
 //! the datasheet constants differ by rounding (EC45: 40.46 vs 40.4 mV·s/rad, EC90:
 //! 70.74 vs 70.5), i.e. by 0.15–0.35 % of the converted power.
+
+mod exact;
 
 use crate::integrate::integrate;
 use crate::{ParamError, RPM, require_internal_step, require_non_negative, require_positive};
@@ -119,7 +141,9 @@ pub struct MotorParams {
     pub datasheet_stall_torque: f64,
     /// Datasheet stall current \[A\] (Table 2.1: 42 / 70 A). Reference only.
     pub datasheet_stall_current: f64,
-    /// Fixed internal RK4 step \[s\]. Default 1e-4 s: ≥ 60 steps per EC45 current-loop
+    /// RK4 step \[s\] of the steps that are not integrated exactly (the supply limit
+    /// switching within a step, or saturated near standstill; see [`Motor::step`]), and the
+    /// shortest friction-zone sub-step. Default 1e-4 s: ≥ 60 steps per EC45 current-loop
     /// time constant and well inside RK4's stability for the friction regularisation.
     pub internal_step: f64,
 }
@@ -308,11 +332,39 @@ pub struct MotorOutputs {
 /// The motor with its current-mode drive.
 ///
 /// Serde (de)serialises parameters and state together (FMI get/set FMU state);
-/// deserialising does not re-run `validate`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// deserialising does not re-run `validate`. The cached exact-step coefficients are not
+/// serialised (they are rebuilt on the next step) and do not take part in `==`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Motor {
     params: MotorParams,
     state: MotorState,
+    /// [`exact::ExactStep`] for the last communication step size.
+    #[serde(skip)]
+    exact: Option<exact::ExactStep>,
+    #[serde(skip)]
+    last_step: StepKind,
+}
+
+/// How [`Motor::step`] integrated a step (see the module doc's *Integration*).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StepKind {
+    /// No step taken yet.
+    #[default]
+    None,
+    /// Linear over the whole step (current loop or supply-saturated, friction sliding):
+    /// the closed-form (matrix-exponential) solution.
+    Linear,
+    /// Current loop near standstill: the current exact, the friction by a reduced RK4.
+    FrictionZone,
+    /// The full RK4 on `internal_step` (the supply limit switching within the step, or
+    /// saturated near standstill).
+    Rk4,
+}
+
+impl PartialEq for Motor {
+    fn eq(&self, other: &Self) -> bool {
+        self.params == other.params && self.state == other.state
+    }
 }
 
 const N_STATES: usize = 8;
@@ -324,6 +376,8 @@ impl Motor {
         Ok(Self {
             params,
             state: MotorState::default(),
+            exact: None,
+            last_step: StepKind::None,
         })
     }
 
@@ -385,7 +439,46 @@ impl Motor {
     }
 
     /// Advances by `h` with inputs held constant.
+    ///
+    /// Exact where the motor is linear over the step, a reduced RK4 where only the friction
+    /// is not, and the full RK4 of [`Motor::step_rk4`] where the supply limit switches
+    /// within the step (the rule is in the module doc's *Integration*). The exact coefficients are
+    /// computed on the first step of a given `h` and cached.
     pub fn step(&mut self, inputs: &MotorInputs, h: f64) {
+        if h.is_nan() || h <= 0.0 {
+            return;
+        }
+        let reference = self.current_reference(inputs.current_command);
+        if h.is_finite() {
+            if self.exact.as_ref().is_none_or(|c| c.step_size() != h) {
+                self.exact = Some(exact::ExactStep::new(&self.params, h));
+            }
+            if let Some(cache) = &self.exact
+                && let Some(kind) =
+                    exact::step(&self.params, cache, &mut self.state, inputs, reference)
+            {
+                self.last_step = kind;
+                return;
+            }
+        }
+        self.rk4(inputs, reference, h);
+        self.last_step = StepKind::Rk4;
+    }
+
+    /// How the last [`Motor::step`] was integrated.
+    pub fn last_step_kind(&self) -> StepKind {
+        self.last_step
+    }
+
+    /// Advances by `h` with the classical RK4 on `internal_step` sub-steps for every step
+    /// (the integration [`Motor::step`] falls back to): the reference the exact step is
+    /// tested against, about ten times slower.
+    pub fn step_rk4(&mut self, inputs: &MotorInputs, h: f64) {
+        let reference = self.current_reference(inputs.current_command);
+        self.rk4(inputs, reference, h);
+    }
+
+    fn rk4(&mut self, inputs: &MotorInputs, reference: f64, h: f64) {
         let s = &self.state;
         let x = [
             s.angle,
@@ -397,11 +490,7 @@ impl Motor {
             s.friction_loss,
             s.load_work,
         ];
-        let rhs = Rhs::new(
-            &self.params,
-            inputs,
-            self.current_reference(inputs.current_command),
-        );
+        let rhs = Rhs::new(&self.params, inputs, reference);
         let x = integrate(&x, h, self.params.internal_step, |x| rhs.derivatives(x));
         self.state = MotorState {
             angle: x[0],
@@ -866,10 +955,33 @@ mod tests {
 
     #[test]
     fn step_size_independence() {
+        // Sliding at speed in the current loop the step is exact, so ten steps of 1 ms and
+        // one of 10 ms agree to rounding.
         let inputs = MotorInputs {
             current_command: 4.0,
             load_torque: 0.05,
         };
+        let mut a = Motor::new(MotorParams::ec45_flat()).unwrap();
+        a.set_state(MotorState {
+            speed: 100.0,
+            current: 1.0,
+            ..MotorState::default()
+        });
+        let mut b = a.clone();
+        for _ in 0..10 {
+            a.step(&inputs, 1e-3);
+            assert_eq!(a.last_step_kind(), StepKind::Linear);
+        }
+        b.step(&inputs, 1e-2);
+        assert_eq!(b.last_step_kind(), StepKind::Linear);
+        let (sa, sb) = (a.state(), b.state());
+        assert!((sa.angle - sb.angle).abs() < 1e-12 * sa.angle.abs());
+        assert!((sa.speed - sb.speed).abs() < 1e-12 * sa.speed.abs());
+        assert!((sa.current - sb.current).abs() < 1e-12);
+        assert!((sa.electrical_energy - sb.electrical_energy).abs() < 1e-12);
+        assert!((sa.filtered_current_squared - sb.filtered_current_squared).abs() < 1e-14);
+        // From rest the step crosses the friction zone: 1 ms and 10 ms steps then differ by
+        // the friction-zone RK4's error only, far below anything physical.
         let mut a = Motor::new(MotorParams::ec45_flat()).unwrap();
         let mut b = a.clone();
         for _ in 0..10 {
@@ -877,10 +989,306 @@ mod tests {
         }
         b.step(&inputs, 1e-2);
         let (sa, sb) = (a.state(), b.state());
-        assert!((sa.angle - sb.angle).abs() < 1e-12);
-        assert!((sa.speed - sb.speed).abs() < 1e-12 * sa.speed.abs().max(1.0));
-        assert!((sa.current - sb.current).abs() < 1e-12);
-        assert!((sa.electrical_energy - sb.electrical_energy).abs() < 1e-12);
+        assert!(
+            (sa.speed - sb.speed).abs() < 1e-6 * sa.speed.abs(),
+            "{sa:?} {sb:?}"
+        );
+        assert!((sa.angle - sb.angle).abs() < 1e-6 * sa.angle.abs());
+    }
+
+    /// One step of `params` from `state`, exactly and with RK4 on a 1e-7 s step (whose
+    /// error, ~1e-16 relative, makes it the analytic solution for this comparison).
+    fn exact_and_fine(
+        params: &MotorParams,
+        state: MotorState,
+        inputs: &MotorInputs,
+        h: f64,
+    ) -> (Motor, Motor) {
+        let mut exact = Motor::new(params.clone()).unwrap();
+        exact.set_state(state);
+        let mut fine = Motor::new(MotorParams {
+            internal_step: 1e-7,
+            ..params.clone()
+        })
+        .unwrap();
+        fine.set_state(state);
+        exact.step(inputs, h);
+        fine.step_rk4(inputs, h);
+        (exact, fine)
+    }
+
+    fn assert_states_close(a: &MotorState, b: &MotorState, rel: f64, what: &str) {
+        let pairs = [
+            ("angle", a.angle, b.angle),
+            ("speed", a.speed, b.speed),
+            ("current", a.current, b.current),
+            (
+                "filtered_current_squared",
+                a.filtered_current_squared,
+                b.filtered_current_squared,
+            ),
+            (
+                "electrical_energy",
+                a.electrical_energy,
+                b.electrical_energy,
+            ),
+            ("copper_loss", a.copper_loss, b.copper_loss),
+            ("friction_loss", a.friction_loss, b.friction_loss),
+            ("load_work", a.load_work, b.load_work),
+        ];
+        for (name, x, y) in pairs {
+            assert!(
+                (x - y).abs() <= rel * x.abs().max(y.abs()).max(1e-9),
+                "{what}: {name} {x} vs {y}"
+            );
+        }
+    }
+
+    #[test]
+    fn linear_steps_are_the_analytic_solution() {
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let mut p = MotorParams::preset(preset);
+            p.viscous_friction = 1e-5; // exercise the viscous terms too
+            let v_over_ke = p.supply_voltage / p.back_emf_constant;
+            // Current loop, sliding forward and backward, with a load.
+            for (w0, i0, cmd, load) in [
+                (200.0, 1.0, 3.0, 0.05),
+                (-150.0, -2.0, 1.5, -0.02),
+                (60.0, 0.3, -0.5, 0.01),
+            ] {
+                let state = MotorState {
+                    angle: 3.0,
+                    speed: w0,
+                    current: i0,
+                    filtered_current_squared: 2.0,
+                    ..MotorState::default()
+                };
+                let inputs = MotorInputs {
+                    current_command: cmd,
+                    load_torque: load,
+                };
+                let (a, b) = exact_and_fine(&p, state, &inputs, 1e-3);
+                assert_eq!(a.last_step_kind(), StepKind::Linear, "{preset:?} {w0}");
+                assert_states_close(a.state(), b.state(), 1e-10, "current loop");
+            }
+            // Supply-saturated near the free-run speed with a 30 A reference.
+            let state = MotorState {
+                speed: 0.97 * v_over_ke,
+                current: 3.0,
+                ..MotorState::default()
+            };
+            let inputs = MotorInputs {
+                current_command: 30.0,
+                load_torque: 0.0,
+            };
+            let (a, b) = exact_and_fine(&p, state, &inputs, 1e-3);
+            assert_eq!(a.last_step_kind(), StepKind::Linear, "{preset:?} saturated");
+            assert!(a.outputs(&inputs).terminal_voltage == p.supply_voltage);
+            assert_states_close(a.state(), b.state(), 1e-10, "saturated");
+        }
+    }
+
+    #[test]
+    fn the_regime_rule_picks_the_integration() {
+        let p = MotorParams::ec45_flat();
+        let run = |state: MotorState, cmd: f64, load: f64, params: &MotorParams| {
+            let mut m = Motor::new(params.clone()).unwrap();
+            m.set_state(state);
+            m.step(
+                &MotorInputs {
+                    current_command: cmd,
+                    load_torque: load,
+                },
+                1e-3,
+            );
+            m.last_step_kind()
+        };
+        let at = |speed: f64, current: f64| MotorState {
+            speed,
+            current,
+            ..MotorState::default()
+        };
+        // Sliding in the current loop: linear.
+        assert_eq!(run(at(100.0, 1.0), 1.0, 0.03, &p), StepKind::Linear);
+        // Near standstill: the friction is nonlinear.
+        assert_eq!(run(at(0.5, 0.3), 0.3, 0.01, &p), StepKind::FrictionZone);
+        // Sliding into the friction zone within the step (braking from 15 rad/s).
+        assert_eq!(run(at(15.0, -3.0), -3.0, 0.0, &p), StepKind::FrictionZone);
+        // The supply saturating part-way through the step: the demand is just below the
+        // supply at the start and rises with the current.
+        let lag_demand = |i: f64, i_ref: f64, w: f64| {
+            p.terminal_resistance * i
+                + p.terminal_inductance * (i_ref - i) / p.current_time_constant
+                + p.back_emf_constant * w
+        };
+        let w = (p.supply_voltage - 0.05 - lag_demand(0.2, 3.0, 0.0)) / p.back_emf_constant;
+        assert!(lag_demand(0.2, 3.0, w) < p.supply_voltage);
+        let mut m = Motor::new(p.clone()).unwrap();
+        m.set_state(at(w, 0.2));
+        let inputs = MotorInputs {
+            current_command: 3.0,
+            load_torque: 0.0,
+        };
+        m.step(&inputs, 1e-3);
+        assert_eq!(m.last_step_kind(), StepKind::Rk4);
+        assert!(
+            m.outputs(&inputs).current_limited,
+            "saturated at the end of the step"
+        );
+        // Saturated at standstill (the stall test's rotor): the full RK4.
+        let stall = MotorParams {
+            drive_current_limit: 1000.0,
+            extra_inertia: 1e9,
+            ..p.clone()
+        };
+        assert_eq!(run(at(0.0, 30.0), 500.0, 0.0, &stall), StepKind::Rk4);
+    }
+
+    /// Max |difference| of (angle, speed, current, electrical energy) from a reference RK4
+    /// on a 1e-6 s step, over a sequence of inputs at 1 ms: for `step` and for `step_rk4`
+    /// (the integration before the exact step).
+    fn errors_against_fine_rk4(
+        params: &MotorParams,
+        inputs: impl Fn(usize) -> MotorInputs,
+        n: usize,
+    ) -> ([f64; 4], [f64; 4]) {
+        let mut exact = Motor::new(params.clone()).unwrap();
+        let mut old = exact.clone();
+        let mut reference = Motor::new(MotorParams {
+            internal_step: 1e-6,
+            ..params.clone()
+        })
+        .unwrap();
+        let diff = |a: &MotorState, b: &MotorState| {
+            [
+                a.angle - b.angle,
+                a.speed - b.speed,
+                a.current - b.current,
+                a.electrical_energy - b.electrical_energy,
+            ]
+        };
+        let (mut e_exact, mut e_old) = ([0.0f64; 4], [0.0f64; 4]);
+        for k in 0..n {
+            let u = inputs(k);
+            exact.step(&u, 1e-3);
+            old.step_rk4(&u, 1e-3);
+            reference.step_rk4(&u, 1e-3);
+            for (m, x) in e_exact
+                .iter_mut()
+                .zip(diff(exact.state(), reference.state()))
+            {
+                *m = m.max(x.abs());
+            }
+            for (m, x) in e_old.iter_mut().zip(diff(old.state(), reference.state())) {
+                *m = m.max(x.abs());
+            }
+        }
+        (e_exact, e_old)
+    }
+
+    /// Inputs per 1 ms step index.
+    type InputProfile = Box<dyn Fn(usize) -> MotorInputs>;
+
+    fn sci(v: &[f64; 4]) -> String {
+        let parts: Vec<String> = v.iter().map(|x| format!("{x:.2e}")).collect();
+        parts.join(" ")
+    }
+
+    #[test]
+    fn exact_step_is_as_accurate_as_the_old_rk4() {
+        use std::f64::consts::TAU;
+        for preset in [MotorPreset::Ec45Flat, MotorPreset::Ec90Flat] {
+            let p = MotorParams::preset(preset);
+            // Sine current through zero speed against a varying load (the energy test's
+            // profile), ±30 A square wave on the supply limit, a position-loop-like current
+            // around the friction level.
+            let cases: [(&str, InputProfile); 3] = [
+                (
+                    "sine",
+                    Box::new(|k| {
+                        let t = k as f64 * 1e-3;
+                        MotorInputs {
+                            current_command: 3.0 * (TAU * 0.7 * t).sin() + 1.0,
+                            load_torque: 0.02 + 0.05 * (TAU * 0.3 * t).cos(),
+                        }
+                    }),
+                ),
+                (
+                    "square",
+                    Box::new(|k| MotorInputs {
+                        current_command: if (k / 250) % 2 == 0 { 30.0 } else { -30.0 },
+                        load_torque: 0.02,
+                    }),
+                ),
+                (
+                    "holding",
+                    Box::new(|k| {
+                        let s = (TAU * 2.0 * k as f64 * 1e-3).sin();
+                        MotorInputs {
+                            current_command: 0.6 * s,
+                            load_torque: 0.018 * s - 0.004,
+                        }
+                    }),
+                ),
+            ];
+            for (name, inputs) in cases {
+                let (exact, old) = errors_against_fine_rk4(&p, inputs, 2000);
+                eprintln!(
+                    "{preset:?} {name}: max error (angle rad, speed rad/s, current A, energy J) \
+                     exact {}, old RK4 {}",
+                    sci(&exact),
+                    sci(&old)
+                );
+                // As accurate as the old RK4 (whose supply-switching steps the exact step
+                // still takes, and which dominate the error where the supply saturates), up
+                // to a margin far below the motion (hundreds of rad and rad/s, tens of J).
+                let margin = [2e-6, 2e-5, 1e-7, 1e-6];
+                for (i, what) in ["angle", "speed", "current", "energy"].iter().enumerate() {
+                    assert!(
+                        exact[i] <= old[i] + margin[i],
+                        "{preset:?} {name}: {what} error {} (old RK4 {})",
+                        exact[i],
+                        old[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_cache_follows_the_step_size() {
+        // Alternating step sizes rebuild the cached coefficients each time; the result must
+        // equal a motor that only ever saw each h once.
+        let inputs = MotorInputs {
+            current_command: 2.0,
+            load_torque: 0.03,
+        };
+        let start = MotorState {
+            speed: 300.0,
+            current: 1.0,
+            ..MotorState::default()
+        };
+        let mut alternating = Motor::new(MotorParams::ec45_flat()).unwrap();
+        alternating.set_state(start);
+        for h in [1e-3, 5e-4, 1e-3, 2e-3] {
+            alternating.step(&inputs, h);
+        }
+        let mut fresh = Motor::new(MotorParams::ec45_flat()).unwrap();
+        fresh.set_state(start);
+        fresh.step(&inputs, 4.5e-3);
+        let (a, b) = (alternating.state(), fresh.state());
+        assert!(
+            (a.speed - b.speed).abs() < 1e-11 * a.speed.abs(),
+            "{a:?} {b:?}"
+        );
+        assert!((a.angle - b.angle).abs() < 1e-11 * a.angle.abs());
+        // A serde round trip drops the cache and gives the same next step.
+        let json = serde_json::to_string(&alternating).unwrap();
+        let mut restored: Motor = serde_json::from_str(&json).unwrap();
+        assert_eq!(restored, alternating);
+        restored.step(&inputs, 1e-3);
+        alternating.step(&inputs, 1e-3);
+        assert_eq!(restored.state(), alternating.state());
     }
 
     #[test]

@@ -89,9 +89,10 @@ fn table_3_1_load_cases() {
             "spring holds 25 N·m: {}",
             hold_deflection * k
         );
-        // Motor drags load: positive and increasing speed.
+        // Motor drags load: positive speed, increasing until it settles (the EC45 reaches
+        // its supply-limited speed within 0.5 s, after which it holds it to 1e-9 rad/s).
         assert!(
-            drag[5] > drag[3] && drag[3] > drag[1] && drag[1] > 0.0,
+            drag[5] >= drag[3] - 1e-9 && drag[3] > drag[1] && drag[1] > 0.0,
             "{drag:?}"
         );
         // Load drags motor: negative and increasingly negative speed, beyond the

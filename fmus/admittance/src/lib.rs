@@ -131,6 +131,10 @@ pub struct AdmittanceFmu {
     stops: Vec<(f64, f64)>,
     filters: Vec<Admittance>,
     gravity_model: Option<ArmModel>,
+    /// g(q) of the last `q` it was computed for: `do_step` and the following
+    /// `update_outputs` see the same `q`, so the gravity model runs once per step.
+    #[serde(skip)]
+    gravity_cache: Option<([f64; 3], [f64; 3])>,
     #[serde(skip)]
     out: Outputs,
 }
@@ -182,6 +186,7 @@ impl AdmittanceFmu {
             last.mass = self.tip_mass;
         }
         self.gravity_model = ArmModel::new(&chain, p).ok();
+        self.gravity_cache = None;
         Ok(())
     }
 
@@ -199,14 +204,20 @@ impl AdmittanceFmu {
         }
     }
 
-    fn structure_torques(&self) -> [f64; 3] {
+    fn structure_torques(&mut self) -> [f64; 3] {
         let n = self.dof();
         let mut s = [0.0; 3];
         if self.compensation == GRAVITY_MODEL {
+            if let Some((q, g)) = self.gravity_cache
+                && q == self.q
+            {
+                return g;
+            }
             if let Some(m) = &self.gravity_model {
                 let g = m.gravity_torques(&self.q[..n]);
                 s[..n].copy_from_slice(&g[..n]);
             }
+            self.gravity_cache = Some((self.q, s));
         } else {
             s[..n].copy_from_slice(&self.structure_offset[..n]);
         }
@@ -512,6 +523,7 @@ impl FmuModel for AdmittanceFmu {
             stops: Vec::new(),
             filters: Vec::new(),
             gravity_model: None,
+            gravity_cache: None,
             out: Outputs::default(),
         };
         m.rebuild()

@@ -22,7 +22,8 @@ use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult
 use kinematics::anfis::Scratch;
 use kinematics::pose::rotation_from_rpy;
 use kinematics::{
-    Branch, Builtin, Chain, Differential, IkNetworks, InputRepr, Limits, Refinement, Target, TwoDof,
+    Branch, Builtin, Chain, CompiledChain, Differential, IkNetworks, InputRepr, Limits, Refinement,
+    Target, TwoDof,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -257,6 +258,9 @@ struct Current {
     reachable: bool,
     position_residual: f64,
     axis_residual: f64,
+    /// Committing this sample leaves it the answer for the same inputs (refined mode without
+    /// a filter, `Outcome::fixed_point`), so it stays fresh across `do_step`.
+    fixed_point: bool,
     /// `false` after any input, parameter or history change.
     fresh: bool,
 }
@@ -266,6 +270,8 @@ struct Current {
 struct Cache {
     scratch: Vec<Scratch>,
     two: Option<TwoDof>,
+    /// `chain` multiplied out for the refinement's FK.
+    fast: Option<CompiledChain>,
 }
 
 /// The AnfisIK model.
@@ -442,6 +448,9 @@ impl AnfisIkFmu {
         {
             self.cache.scratch = nets.joints.iter().map(|(_, n)| n.scratch()).collect();
         }
+        if self.cache.fast.is_none() {
+            self.cache.fast = Some(CompiledChain::new(&self.chain));
+        }
         if !self.mode.uses_networks() && self.cache.two.is_none() {
             self.cache.two = Some(
                 TwoDof::from_chain(&self.chain)
@@ -505,25 +514,40 @@ impl AnfisIkFmu {
         let mut unreachable = false;
         let mut refined = None;
         match self.mode {
-            Mode::Anfis | Mode::AnfisRefined => {
+            Mode::Anfis => {
                 let nets = self.nets.as_ref().expect("ANFIS modes load networks");
                 let x = self.features(nets.repr);
                 for ((j, net), s) in nets.joints.iter().zip(self.cache.scratch.iter_mut()) {
                     unclamped[*j] = net.eval_with(&x, s);
                 }
-                if self.mode == Mode::AnfisRefined {
-                    let mut out = [0.0; 3];
-                    let previous = (self.hist.k > 0).then_some(&self.hist.prev_raw[..dof]);
-                    let outcome = refinement.solve(
-                        &self.chain,
-                        &self.limits,
-                        &target,
-                        &unclamped[..dof],
-                        previous,
-                        &mut out[..dof],
-                    );
-                    refined = Some((out, outcome.reachable));
-                }
+            }
+            Mode::AnfisRefined => {
+                let nets = self.nets.as_ref().expect("ANFIS modes load networks");
+                let x = self.features(nets.repr);
+                let fast = self
+                    .cache
+                    .fast
+                    .as_ref()
+                    .expect("ensure_cache compiles the chain");
+                let scratch = &mut self.cache.scratch;
+                // The networks are evaluated only when the continuation from the previous
+                // output does not settle (first sample, jumps, unreachable poses).
+                let seed = |s: &mut [f64]| {
+                    for ((j, net), sc) in nets.joints.iter().zip(scratch.iter_mut()) {
+                        s[*j] = net.eval_with(&x, sc);
+                    }
+                };
+                let mut out = [0.0; 3];
+                let previous = (self.hist.k > 0).then_some(&self.hist.prev_raw[..dof]);
+                let outcome = refinement.solve_with(
+                    fast,
+                    &self.limits,
+                    &target,
+                    seed,
+                    previous,
+                    &mut out[..dof],
+                );
+                refined = Some((out, outcome));
             }
             Mode::Analytic => {
                 let two = self
@@ -583,9 +607,9 @@ impl AnfisIkFmu {
         match refined {
             // The refinement stays inside the limits; a stop "clamps" when it keeps the pose
             // out of reach.
-            Some((out, reachable)) => {
+            Some((out, outcome)) => {
                 raw = out;
-                clamped = !reachable
+                clamped = !outcome.reachable
                     && (0..dof)
                         .any(|j| raw[j] <= self.limits[j].lower || raw[j] >= self.limits[j].upper);
             }
@@ -623,7 +647,14 @@ impl AnfisIkFmu {
                 q[j] = acc[j] / count;
             }
         }
-        let status = refinement.status(&self.chain, &target, &q[..dof]);
+        // Without a filter the refined output is `raw`, whose residuals the refinement has.
+        let status = match refined {
+            Some((out, outcome)) if q == out => outcome,
+            _ => match &self.cache.fast {
+                Some(fast) => refinement.status(fast, &target, &q[..dof]),
+                None => refinement.status(&self.chain, &target, &q[..dof]),
+            },
+        };
         self.cur = Current {
             raw,
             state_q,
@@ -633,6 +664,7 @@ impl AnfisIkFmu {
             reachable: status.reachable && !unreachable,
             position_residual: status.position_residual,
             axis_residual: status.axis_residual,
+            fixed_point: w <= 1 && refined.is_some_and(|(_, o)| o.fixed_point),
             fresh: true,
         };
     }
@@ -667,7 +699,10 @@ impl AnfisIkFmu {
         hist.prev_p = p;
         hist.last_h = h;
         hist.k += 1;
-        self.cur.fresh = false;
+        // The export layer brings the outputs up to date after every step, with the inputs
+        // unchanged: a fixed point of the refinement would come out again, so skip the
+        // recomputation (half the IK evaluations of a host that sets inputs once per step).
+        self.cur.fresh = c.fixed_point;
         let exact = matches!(self.mode, Mode::Analytic | Mode::AnfisRefined);
         if exact && c.reachable == hist.unreachable {
             hist.unreachable = !c.reachable;
@@ -971,7 +1006,11 @@ impl FmuModel for AnfisIkFmu {
     }
 
     fn update_outputs(&mut self) {
-        self.compute();
+        // Inputs, parameters and history changes clear `fresh`; otherwise the outputs are
+        // already those of the current inputs.
+        if !self.cur.fresh {
+            self.compute();
+        }
     }
 
     fn do_step(&mut self, ctx: &mut Context, _t: f64, h: f64) -> Result<StepResult, ModelError> {

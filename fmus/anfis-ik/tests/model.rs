@@ -428,3 +428,62 @@ fn every_shipped_network_matches_its_chain_and_is_small() {
         assert!(nets.joints.iter().all(|(_, n)| n.mf_per_input == 2));
     }
 }
+
+/// The 3-dof closed loop's inputs: the shipped abduction path through the Trajectory FMU's
+/// interpolation (each channel on its own, so position and axis agree with no configuration
+/// exactly), driven as `exocosim` and the export layer do: set inputs, read, step, and the
+/// export layer's update after the step with the inputs unchanged.
+#[test]
+fn interpolated_trajectory_inputs_track_at_the_least_squares_optimum_without_the_networks() {
+    use exo_control::{Interpolation, Path as TrajectoryPath};
+    use kinematics::Target;
+    use nalgebra::Vector3;
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("../trajectory/resources/abduction.csv");
+    let path = TrajectoryPath::from_csv_file(&csv).unwrap();
+    let names = ["x", "y", "z", "roll", "pitch", "yaw", "r12", "r22", "r32"];
+    let cols = names.map(|n| path.column(n).unwrap());
+    let mut m = model(3, 4, -1);
+    let mut lib = AnfisIk::new(IkNetworks::load(&resources().join("anfis-3dof.json")).unwrap());
+    let mut prev = [0.0; 3];
+    let mut worst_residual = 0.0f64;
+    for k in 0..3000 {
+        let row = cols.map(|c| path.sample(c, k as f64 * 1e-3, Interpolation::Cubic));
+        for (name, v) in names.iter().zip(row) {
+            set(&mut m, name, v);
+        }
+        m.update_outputs();
+        let before = (outputs(&m), get(&m, "position_residual"), reachable(&m));
+        // The library on the same numbers: networks on (x, y, z, r12, r22, r32), target from
+        // the same channels.
+        let features = [row[0], row[1], row[2], row[6], row[7], row[8]];
+        let target = Target::new(
+            Vector3::new(row[0], row[1], row[2]),
+            Vector3::new(row[6], row[7], row[8]),
+        );
+        let mut q = [0.0; 3];
+        let o = lib.solve_refined_target(&features, &target, (k > 0).then_some(&prev[..]), &mut q);
+        assert_eq!(before.0, q, "sample {k}");
+        assert!(before.2 && o.reachable, "sample {k}: {o:?}");
+        // After the first sample the networks are not needed, and two steps suffice.
+        assert!(
+            k == 0 || (!o.seeded && o.iterations <= 3),
+            "sample {k}: {o:?}"
+        );
+        worst_residual = worst_residual.max(before.1);
+        prev = q;
+        assert!(m.advance(1e-3).is_none());
+        m.update_outputs();
+        assert_eq!(outputs(&m), before.0, "sample {k} after the step");
+        // A forced recomputation (an input set to its own value) gives the same answer.
+        set(&mut m, "x", row[0]);
+        m.update_outputs();
+        assert_eq!(outputs(&m), before.0, "sample {k} recomputed");
+        assert_eq!(get(&m, "position_residual"), before.1);
+    }
+    // The channels' own inconsistency, which the least-squares optimum keeps (µm), far
+    // above the residual of a consistent pose (1e-13 m).
+    assert!(
+        worst_residual > 1e-7 && worst_residual < 5e-6,
+        "{worst_residual:e}"
+    );
+}

@@ -20,7 +20,10 @@
 //! per body `mass_i` \[kg\], `com_x_i`, `com_y_i`, `com_z_i` \[m\] (body frame),
 //! `ixx_i`, `iyy_i`, `izz_i`, `ixy_i`, `ixz_i`, `iyz_i` [kg·m²] (about the centre of mass),
 //! `friction_i` [N·m·s/rad], `gravity_x/y/z` [m/s²] (base frame, default (0, 0, −9.80665)),
-//! `stop_stiffness` [N·m/rad], `stop_damping` [N·m·s/rad], `internal_step` \[s\].
+//! `stop_stiffness` [N·m/rad], `stop_damping` [N·m·s/rad]; the integrator's `free_step` \[s\]
+//! (RK4 step while the joints are clear of the stops, default 1 ms), `internal_step` \[s\]
+//! (the step near and in stop contact, default 0.25 ms) and `max_step_angle` \[rad\] (a
+//! joint turning faster gets more substeps, default 0.01 rad; see `arm_dynamics::Arm::step`).
 //! On a 2-dof chain the third joint's inputs are ignored and its outputs are 0.
 
 use arm_dynamics::{Arm, ArmInputs, ArmModel, ArmParams};
@@ -56,6 +59,8 @@ pub mod vr {
     pub const STOP_DAMPING: u32 = 111;
     pub const INTERNAL_STEP: u32 = 112;
     pub const FRICTION: u32 = 113;
+    pub const FREE_STEP: u32 = 116;
+    pub const MAX_STEP_ANGLE: u32 = 117;
     /// Body parameters: BODY + 10·i + field (mass, com x/y/z, ixx, iyy, izz, ixy, ixz, iyz).
     pub const BODY: u32 = 200;
 }
@@ -81,6 +86,8 @@ pub struct ArmDynamicsFmu {
     stop_stiffness: Option<f64>,
     stop_damping: Option<f64>,
     internal_step: Option<f64>,
+    free_step: Option<f64>,
+    max_step_angle: Option<f64>,
     initial_q: [Option<f64>; 3],
     initial_qd: [f64; 3],
     /// The defaults of the chain with the overrides applied.
@@ -153,6 +160,12 @@ impl ArmDynamicsFmu {
         }
         if let Some(v) = self.internal_step {
             p.internal_step = v;
+        }
+        if let Some(v) = self.free_step {
+            p.free_step = v;
+        }
+        if let Some(v) = self.max_step_angle {
+            p.max_step_angle = v;
         }
         self.mid = chain.mid_configuration();
         self.params = p;
@@ -586,14 +599,36 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<ArmDynamicsFmu>>> =
             })
             .parameter()
             .unit("s")
-            .describe("Fixed internal RK4 step (default 0.25 ms)"),
+            .describe("RK4 step near and in stop contact (default 0.25 ms)"),
+            Variable::float64("free_step", vr::FREE_STEP, |m: &ArmDynamicsFmu| {
+                m.params.free_step
+            })
+            .set_f64(|m, x| {
+                m.free_step = Some(x);
+                m.resolve();
+            })
+            .parameter()
+            .unit("s")
+            .describe("RK4 step while every joint is clear of its stops (default 1 ms)"),
+            Variable::float64(
+                "max_step_angle",
+                vr::MAX_STEP_ANGLE,
+                |m: &ArmDynamicsFmu| m.params.max_step_angle,
+            )
+            .set_f64(|m, x| {
+                m.max_step_angle = Some(x);
+                m.resolve();
+            })
+            .parameter()
+            .unit("rad")
+            .describe("Largest joint rotation per RK4 substep (default 0.01 rad)"),
         ]);
         v
     });
 
 impl FmuModel for ArmDynamicsFmu {
     const MODEL_IDENTIFIER: &'static str = "ArmDynamics";
-    const INSTANTIATION_TOKEN: &'static str = "{exocosim-ArmDynamics-0.1.0-1}";
+    const INSTANTIATION_TOKEN: &'static str = "{exocosim-ArmDynamics-0.1.0-2}";
     const DESCRIPTION: &'static str = "Rigid-body dynamics of the 2-dof / 3-dof exoskeleton chains: mass matrix, Coriolis, gravity, friction, mechanical stops";
     const DOCUMENTATION_HTML: &'static str = include_str!("../documentation.html");
 
@@ -612,6 +647,8 @@ impl FmuModel for ArmDynamicsFmu {
             stop_stiffness: None,
             stop_damping: None,
             internal_step: None,
+            free_step: None,
+            max_step_angle: None,
             initial_q: [None; 3],
             initial_qd: [0.0; 3],
             params,
@@ -642,25 +679,23 @@ impl FmuModel for ArmDynamicsFmu {
         Ok(())
     }
 
-    // The joint index addresses several parallel per-joint arrays.
-    #[allow(clippy::needless_range_loop)]
+    /// One composite-body pass gives every output (g(q), stop torques, end effector,
+    /// energies): the outputs are refreshed after every step, so they must cost little
+    /// beside the step itself.
     fn update_outputs(&mut self) {
-        let n = self.dof();
-        let s = self.arm.state();
-        let model = self.arm.model();
-        let mut out = Outputs::default();
-        let g = model.gravity_torques(&s.q[..n]);
-        for i in 0..n {
-            out.gravity[i] = g[i];
-            out.stop[i] = model.stop_torque(i, s.q[i], s.qd[i]).0;
-        }
-        let ee = model.end_effector(&s.q[..n]).translation.vector;
-        out.ee = [ee.x, ee.y, ee.z];
-        let e = self.arm.energies();
-        out.kinetic = e.kinetic;
-        out.potential = e.potential;
-        out.stop_energy = e.stop_elastic;
-        out.balance = e.balance;
+        let o = self.arm.observe();
+        let e = self.arm.energies_of(&o);
+        let mut out = Outputs {
+            ee: o.end_effector,
+            kinetic: e.kinetic,
+            potential: e.potential,
+            stop_energy: e.stop_elastic,
+            balance: e.balance,
+            ..Outputs::default()
+        };
+        let n = self.dof().min(3);
+        out.gravity[..n].copy_from_slice(&o.gravity_torque[..n]);
+        out.stop[..n].copy_from_slice(&o.stop_torque[..n]);
         self.cache = out;
     }
 
@@ -669,7 +704,7 @@ impl FmuModel for ArmDynamicsFmu {
         let s = self.arm.state();
         if s.q.iter().chain(&s.qd).any(|v| !v.is_finite()) {
             return Err(ModelError::Failed(
-                "arm state is no longer finite (reduce internal_step or the stop stiffness)".into(),
+                "arm state is no longer finite (reduce internal_step, free_step or the stop stiffness)".into(),
             ));
         }
         Ok(StepResult::Complete)

@@ -182,11 +182,11 @@ fmu_export::overridable_parameters! {
     model: DriveFmu, params: Epos4Params;
     0 => position_kp, 110, "", "Position P gain [1/s] (cascaded) or PID Kp [A/rad]; default 6 (both motors)";
     1 => position_ki, 111, "", "Position I gain [1/s2] (cascaded) or PID Ki [A/(rad.s)]; default 0";
-    2 => position_kd, 112, "", "PID derivative gain [A.s/rad] (structure = pid only); default 0";
-    3 => velocity_kp, 113, "", "Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64";
-    4 => velocity_ki, 114, "", "Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384";
+    2 => position_kd, 112, "A.s/rad", "PID derivative gain [A.s/rad] (structure = pid only); default 0";
+    3 => velocity_kp, 113, "A.s/rad", "Velocity P gain [A.s/rad] (joint side); default EC45 32, EC90 64";
+    4 => velocity_ki, 114, "A/rad", "Velocity I gain [A/rad] (joint side); default EC45 192, EC90 384";
     5 => velocity_feedforward, 115, "", "Velocity feed-forward factor (1 = target rate)";
-    6 => acceleration_feedforward, 116, "", "Acceleration feed-forward [A.s2/rad]; default 0";
+    6 => acceleration_feedforward, 116, "A.s2/rad", "Acceleration feed-forward [A.s2/rad]; default 0";
     7 => current_limit, 117, "A", "Output current limit; default twice the motor's nominal current (EC45 8 A, EC90 12 A)";
     8 => following_error_window, 118, "rad", "Following error window (EPOS4 0x6065); default 5 deg";
     9 => increments_per_revolution, 119, "", "Output-side increments per revolution (EC45 819200, EC90 2560000)";

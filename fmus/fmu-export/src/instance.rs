@@ -98,6 +98,9 @@ fn c_string(s: &str) -> CString {
 /// Value reference reserved for the independent variable `time`.
 pub const TIME_VR: u32 = 0;
 
+/// A Float64 variable's accessor in the variable table.
+type Float64Getter<M> = fn(&M) -> f64;
+
 pub(crate) struct Instance<M: FmuModel> {
     pub model: M,
     pub mode: Mode,
@@ -116,6 +119,9 @@ pub(crate) struct Instance<M: FmuModel> {
     pub string_buffer: Vec<CString>,
     /// Variable-table index by value reference (`u32::MAX` where unused).
     index: Vec<u32>,
+    /// Name and getter of every Float64 output, in table order: what the finiteness check
+    /// after every step reads, without walking the whole variable table each time.
+    float_outputs: Vec<(&'static str, Float64Getter<M>)>,
     /// The model asked to end the simulation (FMI 2.0 `fmi2Terminated` status).
     pub terminate_requested: bool,
 }
@@ -141,6 +147,15 @@ impl<M: FmuModel> Instance<M> {
         for (i, v) in vars.iter().enumerate() {
             index[v.vr as usize] = i as u32;
         }
+        let float_outputs = vars
+            .iter()
+            .filter_map(|v| match v.access {
+                Access::Float64 { get, .. } if v.causality == Causality::Output => {
+                    Some((v.name, get))
+                }
+                _ => None,
+            })
+            .collect();
         Instance {
             model: M::new(),
             mode: Mode::Instantiated,
@@ -157,6 +172,7 @@ impl<M: FmuModel> Instance<M> {
             messages: Vec::new(),
             string_buffer: Vec::new(),
             index,
+            float_outputs,
             terminate_requested: false,
         }
     }
@@ -261,18 +277,26 @@ impl<M: FmuModel> Instance<M> {
 
     /// Check the call is legal in the current mode (the one table, [`crate::states`]);
     /// otherwise log why and enter Error.
+    #[inline]
     pub fn require(&mut self, function: &str, call: Call) -> Result<(), Status> {
-        let allowed = allowed_modes(call);
-        if allowed.contains(&self.mode) {
+        if allowed_modes(call).contains(&self.mode) {
             return Ok(());
         }
+        Err(self.refuse(function, call))
+    }
+
+    /// The error of [`Instance::require`], out of the hot path.
+    #[cold]
+    #[inline(never)]
+    fn refuse(&mut self, function: &str, call: Call) -> Status {
+        let allowed = allowed_modes(call);
         let names: Vec<_> = allowed.iter().map(|m| m.name()).collect();
         let msg = format!(
             "{function} is not allowed in state {} (allowed in: {})",
             self.mode.name(),
             names.join(", ")
         );
-        Err(self.fail(&msg))
+        self.fail(&msg)
     }
 
     fn context_parts(&mut self) -> (&mut M, Context<'_>) {
@@ -402,7 +426,12 @@ impl<M: FmuModel> Instance<M> {
     /// the variable), not a number to pass on.
     fn check_outputs(&mut self, end_time: f64) -> Result<(), ModelError> {
         self.model.update_outputs();
-        match first_non_finite_output(&self.model) {
+        let model = &self.model;
+        let first_non_finite = self.float_outputs.iter().find_map(|&(name, get)| {
+            let x = get(model);
+            (!x.is_finite()).then_some((name, x))
+        });
+        match first_non_finite {
             None => Ok(()),
             Some((name, x)) => Err(ModelError::Failed(format!(
                 "output `{name}` = {x} is not finite after the step to t = {}; the inputs or \
@@ -433,12 +462,14 @@ impl<M: FmuModel> Instance<M> {
 
     // ---------------------------------------------------------------- variables
 
+    #[inline]
     pub fn variable(&self, vr: u32) -> Option<&'static Variable<M>> {
         let i = *self.index.get(vr as usize)?;
         M::variables().get(i as usize)
     }
 
     /// Prepare a get call: check the mode and bring the outputs up to date.
+    #[inline]
     pub fn begin_get(&mut self, function: &str) -> Result<(), Status> {
         self.require(function, Call::GetVariable)?;
         if self.dirty && self.mode != Mode::Error {
@@ -449,6 +480,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Look up `vr` as a variable of one of the `expected` types.
+    #[inline]
     pub fn lookup(
         &mut self,
         function: &str,
@@ -457,18 +489,33 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<&'static Variable<M>, Status> {
         match self.variable(vr) {
             Some(v) if expected.contains(&v.var_type()) => Ok(v),
-            Some(v) => Err(self.fail(&format!(
-                "{function}: value reference {vr} is `{}`, a {:?} variable",
-                v.name,
-                v.var_type()
-            ))),
-            None => Err(self.fail(&format!(
-                "{function}: unknown value reference {vr} for {}",
-                M::MODEL_IDENTIFIER
-            ))),
+            found => Err(self.lookup_failed(function, vr, found)),
         }
     }
 
+    /// The error of [`Instance::lookup`], out of the hot path.
+    #[cold]
+    #[inline(never)]
+    fn lookup_failed(
+        &mut self,
+        function: &str,
+        vr: u32,
+        found: Option<&'static Variable<M>>,
+    ) -> Status {
+        match found {
+            Some(v) => self.fail(&format!(
+                "{function}: value reference {vr} is `{}`, a {:?} variable",
+                v.name,
+                v.var_type()
+            )),
+            None => self.fail(&format!(
+                "{function}: unknown value reference {vr} for {}",
+                M::MODEL_IDENTIFIER
+            )),
+        }
+    }
+
+    #[inline]
     pub fn get_f64(&mut self, function: &str, vr: u32) -> Result<f64, Status> {
         if vr == TIME_VR {
             return Ok(self.time);
@@ -480,6 +527,7 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    #[inline]
     pub fn get_i32(&mut self, function: &str, vr: u32, types: &[VarType]) -> Result<i32, Status> {
         let v = self.lookup(function, vr, types)?;
         match v.access {
@@ -488,6 +536,7 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    #[inline]
     pub fn get_bool(&mut self, function: &str, vr: u32) -> Result<bool, Status> {
         let v = self.lookup(function, vr, &[VarType::Boolean])?;
         match v.access {
@@ -621,17 +670,6 @@ fn check_parameter_ranges<M: FmuModel>(model: &M) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// The first Float64 output (in table order) that is NaN or infinite.
-fn first_non_finite_output<M: FmuModel>(model: &M) -> Option<(&'static str, f64)> {
-    M::variables().iter().find_map(|v| match v.access {
-        Access::Float64 { get, .. } if v.causality == Causality::Output => {
-            let x = get(model);
-            (!x.is_finite()).then_some((v.name, x))
-        }
-        _ => None,
-    })
 }
 
 /// What a deserialized state must satisfy before it may be restored: everything

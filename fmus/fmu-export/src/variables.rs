@@ -289,6 +289,11 @@ impl<M: 'static> Variable<M> {
     pub const fn range(self, min: f64, max: f64) -> Self {
         self.min(min).max(max)
     }
+    /// The declared range of an Int32 (or Enumeration) variable; the modelDescription writes
+    /// it as integers, as the FMI schemas require (`xs:int`). Every `i32` is exact in `f64`.
+    pub const fn int_range(self, min: i32, max: i32) -> Self {
+        self.min(min as f64).max(max as f64)
+    }
     pub const fn depends_on(mut self, inputs: &'static [u32]) -> Self {
         self.depends_on = inputs;
         self
@@ -414,6 +419,32 @@ pub static UNITS: &[UnitInfo] = &[
         name: "N.m.s/rad",
         exponents: [1, 2, -1, 0, 0, 0, 0, -1],
         display: None,
+    },
+    UnitInfo {
+        name: "N.m.s",
+        exponents: [1, 2, -1, 0, 0, 0, 0, 0],
+        display: None,
+    },
+    UnitInfo {
+        name: "A/rad",
+        exponents: [0, 0, 0, 1, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        name: "A.s/rad",
+        exponents: [0, 0, 1, 1, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        name: "A.s2/rad",
+        exponents: [0, 0, 2, 1, 0, 0, 0, -1],
+        display: None,
+    },
+    UnitInfo {
+        // A bit is a count: dimensionally 1/s.
+        name: "bit/s",
+        exponents: [0, 0, -1, 0, 0, 0, 0, 0],
+        display: Some(("kbit/s", 1e-3)),
     },
     UnitInfo {
         name: "N.m/A",

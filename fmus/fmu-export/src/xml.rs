@@ -34,6 +34,16 @@ pub fn real(x: f64) -> String {
     }
 }
 
+/// A declared `min`/`max` as XML text: integers for Int32 and Enumeration variables (the
+/// schemas type those attributes `xs:int`; `1.0` is invalid there), the shortest
+/// round-trip real otherwise. [`check_table`] has made sure an integer bound is integral.
+pub fn bound_text<M>(v: &Variable<M>, x: f64) -> String {
+    match v.access {
+        Access::Int32 { .. } | Access::Enumeration { .. } => format!("{}", x as i64),
+        _ => real(x),
+    }
+}
+
 /// The start value of `v` as XML text, read from a fresh model.
 fn start_text<M: FmuModel>(v: &Variable<M>, model: &M) -> String {
     match &v.access {
@@ -134,6 +144,7 @@ fn common_attrs<M>(v: &Variable<M>) -> String {
 /// message naming the variable.
 pub fn check_table<M: FmuModel>() -> Result<(), String> {
     let vars = M::variables();
+    let model = M::new();
     for (i, v) in vars.iter().enumerate() {
         if v.vr == TIME_VR {
             return Err(format!(
@@ -178,10 +189,73 @@ pub fn check_table<M: FmuModel>() -> Result<(), String> {
                 ));
             }
         }
+        check_bounds(v, &model)?;
         if v.causality != Causality::Output && !v.depends_on.is_empty() {
             return Err(format!(
                 "`{}` lists dependencies but is not an output",
                 v.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A declared range must be one the XML can say and the start value must lie in it: only
+/// numeric types carry `min`/`max`, Int32/Enumeration bounds are `i32` integers, `min` is not
+/// above `max`, and a start value outside the range (which fmpy's validation and any host
+/// would refuse) is a table error.
+fn check_bounds<M: FmuModel>(v: &Variable<M>, model: &M) -> Result<(), String> {
+    let bounds = [("min", v.min), ("max", v.max)];
+    let integer = match v.access {
+        Access::Float64 { .. } => false,
+        Access::Int32 { .. } | Access::Enumeration { .. } => true,
+        Access::Boolean { .. } | Access::String { .. } => {
+            return match bounds.iter().find(|(_, b)| b.is_some()) {
+                Some((what, _)) => Err(format!(
+                    "`{}`: a {} variable has no {what}",
+                    v.name,
+                    v.var_type().fmi3_name()
+                )),
+                None => Ok(()),
+            };
+        }
+    };
+    for (what, b) in bounds {
+        let Some(x) = b else { continue };
+        let representable = if integer {
+            x == x.trunc() && x >= f64::from(i32::MIN) && x <= f64::from(i32::MAX)
+        } else {
+            !x.is_nan()
+        };
+        if !representable {
+            return Err(format!(
+                "`{}`: {what} = {x} is not a valid {} bound",
+                v.name,
+                v.var_type().fmi3_name()
+            ));
+        }
+    }
+    if let (Some(lo), Some(hi)) = (v.min, v.max)
+        && lo > hi
+    {
+        return Err(format!("`{}`: min {lo} is above max {hi}", v.name));
+    }
+    if v.has_start() {
+        let start = match v.access {
+            Access::Float64 { get, .. } => Some(get(model)),
+            Access::Int32 { get, .. } | Access::Enumeration { get, .. } => {
+                Some(f64::from(get(model)))
+            }
+            _ => None,
+        };
+        if let Some(x) = start
+            && (v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi))
+        {
+            return Err(format!(
+                "`{}`: start {x} is outside its declared range [{}, {}]",
+                v.name,
+                v.min.map_or("-inf".into(), |m| bound_text(v, m)),
+                v.max.map_or("+inf".into(), |m| bound_text(v, m)),
             ));
         }
     }
@@ -288,10 +362,10 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
                     let _ = write!(attrs, " unit=\"{}\"", esc(u));
                 }
                 if let Some(m) = v.min {
-                    let _ = write!(attrs, " min=\"{}\"", real(m));
+                    let _ = write!(attrs, " min=\"{}\"", bound_text(v, m));
                 }
                 if let Some(m) = v.max {
-                    let _ = write!(attrs, " max=\"{}\"", real(m));
+                    let _ = write!(attrs, " max=\"{}\"", bound_text(v, m));
                 }
                 if v.has_start() {
                     let _ = write!(attrs, " start=\"{}\"", esc(&start_text(v, &model)));
@@ -400,10 +474,10 @@ pub fn model_description<M: FmuModel>(version: FmiVersion) -> Result<String, Str
                     let _ = write!(attrs, " unit=\"{}\"", esc(u));
                 }
                 if let Some(m) = v.min {
-                    let _ = write!(attrs, " min=\"{}\"", real(m));
+                    let _ = write!(attrs, " min=\"{}\"", bound_text(v, m));
                 }
                 if let Some(m) = v.max {
-                    let _ = write!(attrs, " max=\"{}\"", real(m));
+                    let _ = write!(attrs, " max=\"{}\"", bound_text(v, m));
                 }
                 let is_string = matches!(v.access, Access::String { .. });
                 if v.has_start() && !is_string {
@@ -574,12 +648,12 @@ pub fn compare_with_table<M: FmuModel>(xml: &str, version: FmiVersion) -> Vec<St
         );
         differ(
             "min",
-            format!("{:?}", v.min.map(real)),
+            format!("{:?}", v.min.map(|m| bound_text(v, m))),
             format!("{:?}", x.8),
         );
         differ(
             "max",
-            format!("{:?}", v.max.map(real)),
+            format!("{:?}", v.max.map(|m| bound_text(v, m))),
             format!("{:?}", x.9),
         );
         differ("description", v.description.to_owned(), x.10.clone());

@@ -188,7 +188,7 @@ macro_rules! joint_vars {
             Variable::float64(concat!("current_", $j), $base + 8, |m: &GatewayFmu| m.out[$j - 1].current)
                 .output().unit("A").describe("Motor current from 0x6078 (TPDO2)"),
             Variable::int32(concat!("drive_state_", $j), $base + 9, |m: &GatewayFmu| m.out[$j - 1].drive_state)
-                .output().discrete().describe("CiA 402 state: 0 not ready, 1 switch on disabled, 2 ready to switch on, 3 switched on, 4 operation enabled, 5 quick stop active, 6 fault reaction active, 7 fault, -1 unknown"),
+                .output().discrete().int_range(-1, 7).describe("CiA 402 state: 0 not ready, 1 switch on disabled, 2 ready to switch on, 3 switched on, 4 operation enabled, 5 quick stop active, 6 fault reaction active, 7 fault, -1 unknown"),
             Variable::float64(concat!("target_position_", $j), $base + 10, |m: &GatewayFmu| m.out[$j - 1].target)
                 .output().unit("rad").describe("Target sent to the drive this cycle (after clamping and rate limiting)"),
             Variable::float64(concat!("stop_min_", $j), $base + 11, |m: &GatewayFmu| m.stop_min[$j - 1])
@@ -214,13 +214,13 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<GatewayFmu>>> = std::sync::La
         Variable::boolean("estop", 3, |m: &GatewayFmu| m.estop).set_bool(|m, x| m.estop = x).input().discrete()
             .describe("Quick stop of all drives (latches until fault_reset)"),
         Variable::boolean("fault", 10, |m: &GatewayFmu| m.fault).output().discrete().describe("A fault is latched"),
-        Variable::int32("fault_code", 11, |m: &GatewayFmu| m.fault_code).output().discrete()
+        Variable::int32("fault_code", 11, |m: &GatewayFmu| m.fault_code).output().discrete().int_range(0, 0xFFFF)
             .describe("Latched fault: EPOS4 EMCY code, or 1 e-stop, 2 TPDO missing, 3 encoder frame missing, 4 heartbeat lost, 5 unexpected boot-up, 6 drive fault, 7 encoder error, 8 spring torque, 9 position mismatch, 10 outside stops, 11 transport"),
         Variable::string("fault_text", 12, |m: &GatewayFmu| m.fault_text.as_str()).output().discrete().describe("The latched fault in words"),
-        Variable::int32("frames_rx", 13, |m: &GatewayFmu| m.frames_rx).output().discrete().describe("Frames received in the last cycle"),
-        Variable::int32("frames_tx", 14, |m: &GatewayFmu| m.frames_tx).output().discrete().describe("Frames sent in the last cycle"),
-        Variable::int32("frames_missing", 15, |m: &GatewayFmu| m.frames_missing).output().discrete().describe("Expected frames not in by the deadline in the last cycle"),
-        Variable::int32("missed_deadlines", 16, |m: &GatewayFmu| m.missed_deadlines).output().discrete().describe("Cycles with missing frames since start"),
+        Variable::int32("frames_rx", 13, |m: &GatewayFmu| m.frames_rx).output().discrete().int_range(0, i32::MAX).describe("Frames received in the last cycle"),
+        Variable::int32("frames_tx", 14, |m: &GatewayFmu| m.frames_tx).output().discrete().int_range(0, i32::MAX).describe("Frames sent in the last cycle"),
+        Variable::int32("frames_missing", 15, |m: &GatewayFmu| m.frames_missing).output().discrete().int_range(0, i32::MAX).describe("Expected frames not in by the deadline in the last cycle"),
+        Variable::int32("missed_deadlines", 16, |m: &GatewayFmu| m.missed_deadlines).output().discrete().int_range(0, i32::MAX).describe("Cycles with missing frames since start"),
         Variable::float64("drive_bus_load", 17, |m: &GatewayFmu| m.drive_bus_load).output().describe("Worst-case load of the drive bus (0..1)"),
         Variable::float64("encoder_bus_load", 18, |m: &GatewayFmu| m.encoder_bus_load).output().describe("Worst-case load of the encoder bus (0..1; 0 when shared)"),
         Variable::string("drive_transport", 20, |m: &GatewayFmu| m.drive_transport.as_str()).set_str(|m, x| m.drive_transport = x.to_owned()).parameter()
@@ -231,7 +231,7 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<GatewayFmu>>> = std::sync::La
             .describe("CANopen node ids of the drives of joints 1..n, comma-separated"),
         Variable::string("layout_file", 23, |m: &GatewayFmu| m.layout_file.as_str()).set_str(|m, x| m.layout_file = x.to_owned()).parameter()
             .describe("AksIM-2 frame layout (TOML; relative paths in resources/; empty: the built-in default, hw-gateway/encoders.toml)"),
-        Variable::int32("joints", 24, |m: &GatewayFmu| m.joints).set_i32(|m, x| m.joints = x).parameter().describe("Number of joints (1..3)"),
+        Variable::int32("joints", 24, |m: &GatewayFmu| m.joints).set_i32(|m, x| m.joints = x).parameter().int_range(1, MAX_JOINTS as i32).describe("Number of joints (1..3)"),
         Variable::float64("margin", 25, |m: &GatewayFmu| m.margin).set_f64(|m, x| m.margin = x).parameter().unit("rad").min(0.0).describe("Targets stay this far inside the stops"),
         Variable::float64("max_speed", 26, |m: &GatewayFmu| m.max_speed).set_f64(|m, x| m.max_speed = x).parameter().unit("rad/s").describe("Rate limit of the targets"),
         Variable::float64("increments_per_rev", 27, |m: &GatewayFmu| m.increments_per_rev).set_f64(|m, x| m.increments_per_rev = x).parameter()
@@ -239,21 +239,23 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<GatewayFmu>>> = std::sync::La
         Variable::float64("spring_torque_limit", 28, |m: &GatewayFmu| m.spring_torque_limit).set_f64(|m, x| m.spring_torque_limit = x).parameter().unit("N.m").describe("Quick stop above this |K*delta|"),
         Variable::float64("position_mismatch_limit", 29, |m: &GatewayFmu| m.position_mismatch_limit).set_f64(|m, x| m.position_mismatch_limit = x).parameter().unit("rad")
             .describe("Quick stop when the drive position and the gear-side encoder differ by more"),
-        Variable::int32("tpdo_missing_cycles", 30, |m: &GatewayFmu| m.tpdo_missing_cycles).set_i32(|m, x| m.tpdo_missing_cycles = x).parameter()
+        Variable::int32("tpdo_missing_cycles", 30, |m: &GatewayFmu| m.tpdo_missing_cycles).set_i32(|m, x| m.tpdo_missing_cycles = x).parameter().int_range(1, 1000)
             .describe("Quick stop when a TPDO is missing for more cycles (1..1000)"),
-        Variable::int32("encoder_missing_cycles", 31, |m: &GatewayFmu| m.encoder_missing_cycles).set_i32(|m, x| m.encoder_missing_cycles = x).parameter()
+        Variable::int32("encoder_missing_cycles", 31, |m: &GatewayFmu| m.encoder_missing_cycles).set_i32(|m, x| m.encoder_missing_cycles = x).parameter().int_range(1, 1000)
             .describe("Quick stop when an encoder frame is missing for more cycles (1..1000)"),
-        Variable::float64("drive_bitrate", 32, |m: &GatewayFmu| m.drive_bitrate).set_f64(|m, x| m.drive_bitrate = x).parameter().describe("Drive bus bitrate [bit/s] (bus-load budget)"),
-        Variable::float64("encoder_bitrate", 33, |m: &GatewayFmu| m.encoder_bitrate).set_f64(|m, x| m.encoder_bitrate = x).parameter().describe("Encoder bus bitrate [bit/s]"),
+        Variable::float64("drive_bitrate", 32, |m: &GatewayFmu| m.drive_bitrate).set_f64(|m, x| m.drive_bitrate = x).parameter().unit("bit/s").range(10e3, 1e6).describe("Drive bus bitrate (bus-load budget; classic CAN 10 kbit/s .. 1 Mbit/s)"),
+        Variable::float64("encoder_bitrate", 33, |m: &GatewayFmu| m.encoder_bitrate).set_f64(|m, x| m.encoder_bitrate = x).parameter().unit("bit/s").range(10e3, 1e6).describe("Encoder bus bitrate (classic CAN 10 kbit/s .. 1 Mbit/s)"),
         Variable::float64("busload_threshold", 34, |m: &GatewayFmu| m.busload_threshold).set_f64(|m, x| m.busload_threshold = x).parameter().range(0.05, 1.0)
             .describe("Refuse to start above this worst-case bus load"),
         Variable::int32("rpdo_deadline_ms", 36, |m: &GatewayFmu| m.rpdo_deadline_ms)
             .set_i32(|m, x| m.rpdo_deadline_ms = x)
             .parameter()
+            .int_range(1, 60_000)
             .describe("RPDO deadline written to the drives' 0x1400:05 [ms] (1..60000): a drive without set-points for longer faults with 0x8250"),
         Variable::int32("heartbeat_ms", 37, |m: &GatewayFmu| m.heartbeat_ms)
             .set_i32(|m, x| m.heartbeat_ms = x)
             .parameter()
+            .int_range(1, 10_000)
             .describe("Heartbeat period of the drives (0x1017) and of the gateway (consumed by the drives, 0x1016) [ms] (1..10000); a heartbeat is lost after 3 periods"),
         Variable::float64("cycle", 35, |m: &GatewayFmu| m.cycle).set_f64(|m, x| m.cycle = x).parameter().unit("s").range(1e-4, 0.1)
             .describe("CANopen cycle = SYNC period = interpolation period; the communication step must equal it"),
@@ -423,6 +425,15 @@ impl FmuModel for GatewayFmu {
         self.encoder_bus_load = loads.get(1).copied().unwrap_or(0.0);
         gw.boot().map_err(|e| ModelError::Failed(e.to_string()))?;
         ctx.event("all drives booted and configured for CSP");
+        // One SYNC exchange before the first doStep, so the outputs at the start time are
+        // the measured encoder angles, Δθ and drive states (not zeros: an admittance
+        // controller's first step would take q = 0, Δθ = 0 for real).
+        gw.initial_exchange()
+            .map_err(|e| ModelError::Failed(e.to_string()))?;
+        ctx.event(format!(
+            "initial SYNC exchange: {} frames in, outputs measured",
+            gw.stats.cycle_rx
+        ));
         self.copy_outputs(&gw);
         self.live = Live(Some(Arc::new(Mutex::new(gw))));
         Ok(())

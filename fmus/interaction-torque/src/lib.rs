@@ -61,6 +61,7 @@ macro_rules! joint_vars {
                 |m: &InteractionTorqueFmu| m.gain * m.pushes[$i].impulse(),
             )
             .output()
+            .unit("N.m.s")
             .describe(concat!("Impulse of the push on joint ", $n, " [N.m.s]")),
             Variable::float64(
                 concat!("push_start_", $n),

@@ -80,7 +80,7 @@ fmu_export::overridable_parameters! {
     12 => friction_regularisation_speed, 113, "rad/s", "Speed below which the Coulomb friction is smoothed";
     13 => nominal_current, 114, "A", "Nominal (max continuous) current: thermal warning threshold (Table 2.1)";
     14 => thermal_time_constant, 115, "s", "Time constant of the filtered i^2 for the thermal warning (assumed)";
-    15 => internal_step, 116, "s", "Fixed internal RK4 step";
+    15 => internal_step, 116, "s", "RK4 step where the exact step does not apply (supply switching within a step)";
 }
 
 #[derive(Clone, Serialize, Deserialize)]

@@ -225,6 +225,7 @@ static VARIABLES: std::sync::LazyLock<Vec<Variable<SpringFmu>>> = std::sync::Laz
                 m.resolve();
             })
             .parameter()
+            .int_range(8, 24)
             .describe("AksIM-2 resolution in bits (preset: 18 on EC90 springs, 20 on EC45 ones)"),
         Variable::enumeration("load_encoder_mounting", vr::LOAD_ENCODER_MOUNTING, &ENCODER_MOUNTING.ty, |m: &SpringFmu| {
             ENCODER_MOUNTING.value_of(m.params.load_encoder_mounting)

@@ -77,6 +77,11 @@ pub struct TrajectoryFmu {
     loaded: Option<Path>,
     /// Column of each channel in `loaded` (None: absent, output 0).
     columns: [Option<usize>; 12],
+    /// The channels at `time`, computed once per step by `update_outputs` (the getters
+    /// and the export layer's finiteness check read them), and the path interval they
+    /// came from, where the next step's search starts.
+    values: [f64; 12],
+    cursor: usize,
 }
 
 impl TrajectoryFmu {
@@ -102,11 +107,19 @@ impl TrajectoryFmu {
         }
     }
 
-    fn channel(&self, k: usize) -> f64 {
-        match (&self.loaded, self.columns[k]) {
-            (Some(p), Some(c)) => p.sample(c, self.time - self.start_time, self.interpolation()),
-            _ => 0.0,
+    /// Samples every channel at the current time: one interval search (from the previous
+    /// step's interval) for all twelve.
+    fn sample_channels(&mut self) {
+        let Some(p) = &self.loaded else {
+            self.values = [0.0; 12];
+            return;
+        };
+        let at = p.locate(self.time - self.start_time, self.cursor);
+        let interpolation = self.interpolation();
+        for (value, column) in self.values.iter_mut().zip(self.columns) {
+            *value = column.map_or(0.0, |c| p.value_at(c, at, interpolation));
         }
+        self.cursor = at.hint();
     }
 
     fn finished(&self) -> bool {
@@ -128,6 +141,7 @@ impl TrajectoryFmu {
         }
         self.columns = CHANNELS.map(|c| path.column(c));
         self.loaded = Some(path);
+        self.cursor = 0;
         Ok(())
     }
 }
@@ -136,7 +150,7 @@ macro_rules! channel_var {
     ($v:ident, $k:literal, $unit:literal, $desc:literal) => {
         $v.push(
             Variable::float64(CHANNELS[$k], vr::CHANNEL + $k, |m: &TrajectoryFmu| {
-                m.channel($k)
+                m.values[$k]
             })
             .output()
             .unit($unit)
@@ -221,6 +235,8 @@ impl FmuModel for TrajectoryFmu {
             time: 0.0,
             loaded: None,
             columns: [None; 12],
+            values: [0.0; 12],
+            cursor: 0,
         };
         let p = Path::from_csv(ABDUCTION_CSV).expect("the shipped abduction path parses");
         m.install(p)
@@ -254,6 +270,10 @@ impl FmuModel for TrajectoryFmu {
         let path = self.load(ctx.resource_dir()).map_err(ModelError::Failed)?;
         self.install(path).map_err(ModelError::Failed)?;
         Ok(())
+    }
+
+    fn update_outputs(&mut self) {
+        self.sample_channels();
     }
 
     fn do_step(&mut self, _ctx: &mut Context, t: f64, h: f64) -> Result<StepResult, ModelError> {

@@ -38,6 +38,10 @@ pub(super) struct Comp {
     pub int_out: Range<usize>,
     pub bool_out_vrs: Vec<u32>,
     pub bool_out: Range<usize>,
+    /// How many of the Real, Integer and Boolean outputs (each list's leading ones) the run
+    /// needs every step whether or not anything is recorded: connection sources and
+    /// scenario targets. The rest only feed observers (see [`Comp::get_exchanged`]).
+    pub exchanged: [usize; 3],
     pub real_in_vrs: Vec<u32>,
     pub real_in: Range<usize>,
     pub int_in_vrs: Vec<u32>,
@@ -103,31 +107,46 @@ impl Comp {
         Ok(())
     }
 
+    /// Reads every output into the store.
     #[inline]
     pub fn get_outputs(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
-        if !self.real_out_vrs.is_empty() {
+        let all = [
+            self.real_out_vrs.len(),
+            self.int_out_vrs.len(),
+            self.bool_out_vrs.len(),
+        ];
+        self.fetch(store, all)
+    }
+
+    /// Reads only the outputs the run needs every step (connection sources, scenario
+    /// targets), for a run that records nothing: the others would be fetched from the FMU
+    /// only to be overwritten unread at the next step.
+    #[inline]
+    pub fn get_exchanged(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
+        self.fetch(store, self.exchanged)
+    }
+
+    /// Reads the first `n[0]` Real, `n[1]` Integer and `n[2]` Boolean outputs.
+    #[inline]
+    fn fetch(&mut self, store: &mut [f64], [nr, ni, nb]: [usize; 3]) -> Result<(), FmuError> {
+        if nr > 0 {
+            let at = self.real_out.start;
             self.inst
-                .get_real(&self.real_out_vrs, &mut store[self.real_out.clone()])?;
+                .get_real(&self.real_out_vrs[..nr], &mut store[at..at + nr])?;
         }
-        if !self.int_out_vrs.is_empty() {
-            let n = self.int_out_vrs.len();
+        if ni > 0 {
             self.inst
-                .get_integer(&self.int_out_vrs, &mut self.int_buf[..n])?;
-            for (s, v) in store[self.int_out.clone()]
-                .iter_mut()
-                .zip(&self.int_buf[..n])
-            {
+                .get_integer(&self.int_out_vrs[..ni], &mut self.int_buf[..ni])?;
+            let at = self.int_out.start;
+            for (s, v) in store[at..at + ni].iter_mut().zip(&self.int_buf[..ni]) {
                 *s = *v as f64;
             }
         }
-        if !self.bool_out_vrs.is_empty() {
-            let n = self.bool_out_vrs.len();
+        if nb > 0 {
             self.inst
-                .get_boolean(&self.bool_out_vrs, &mut self.bool_buf[..n])?;
-            for (s, v) in store[self.bool_out.clone()]
-                .iter_mut()
-                .zip(&self.bool_buf[..n])
-            {
+                .get_boolean(&self.bool_out_vrs[..nb], &mut self.bool_buf[..nb])?;
+            let at = self.bool_out.start;
+            for (s, v) in store[at..at + nb].iter_mut().zip(&self.bool_buf[..nb]) {
                 *s = if *v { 1.0 } else { 0.0 };
             }
         }
@@ -137,10 +156,18 @@ impl Comp {
         Ok(())
     }
 
-    /// Whether every Real output in the store is finite (Integer and Boolean ones are).
+    /// Whether every Real output in the store is finite (Integer and Boolean ones are);
+    /// with `exchanged_only`, those read by [`Comp::get_exchanged`].
     #[inline]
-    pub fn outputs_finite(&self, store: &[f64]) -> bool {
-        store[self.real_out.clone()].iter().all(|v| v.is_finite())
+    pub fn outputs_finite(&self, store: &[f64], exchanged_only: bool) -> bool {
+        let end = if exchanged_only {
+            self.real_out.start + self.exchanged[0]
+        } else {
+            self.real_out.end
+        };
+        store[self.real_out.start..end]
+            .iter()
+            .all(|v| v.is_finite())
     }
 
     #[inline]

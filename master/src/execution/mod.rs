@@ -11,6 +11,14 @@
 //! hashing, no string work. Integers and Booleans are carried as `f64` (exact for
 //! integers up to 2^53) and converted in small preallocated buffers.
 //!
+//! Within each output range the outputs the run needs every step (connection sources and
+//! scenario targets) come first. A run with no observer reads only those after each step
+//! (the rest would be fetched from the FMU just to be overwritten unread) and reads every
+//! output once at the end, so [`Execution::value`] and the summary still see them all;
+//! the non-finite check then covers the outputs that can spread through connections. The
+//! import layer checks a repeated value-reference list once (see `import::fmi3`), so a
+//! step costs a few C calls per component and no allocation (`tests/no_alloc.rs`).
+//!
 //! # Semantics
 //!
 //! * Macro step `n` covers `[t_n, t_{n+1}]`, `t_n = start + n·h` (the last step is
@@ -206,6 +214,10 @@ pub struct Execution {
     rejection: bool,
     rejected: u64,
     initialized: bool,
+    /// Set by [`Execution::run`] when no observer records: steps then read only the
+    /// outputs the run needs (connection sources, scenario targets), and every output is
+    /// read once more at the end, so [`Execution::value`] shows them all.
+    exchanged_only: bool,
     terminated_by: Option<String>,
     /// Warnings found while setting up (also printed by the CLI).
     pub warnings: Vec<String>,
@@ -285,6 +297,7 @@ impl Execution {
             rejection,
             rejected: 0,
             initialized: false,
+            exchanged_only: false,
             terminated_by: None,
             warnings,
             config,
@@ -360,6 +373,7 @@ impl Execution {
             clock: self.clock,
             profile: self.config.profile,
             initialized: self.initialized,
+            exchanged_only: self.exchanged_only,
         };
         (stage, self.algorithm.as_mut(), &mut self.manipulators)
     }
@@ -402,7 +416,7 @@ impl Execution {
         // would otherwise start wound by q0).
         self.initial_fixed_point()?;
         if let Some(ci) =
-            (0..self.comps.len()).find(|&ci| !self.comps[ci].outputs_finite(&self.store))
+            (0..self.comps.len()).find(|&ci| !self.comps[ci].outputs_finite(&self.store, false))
         {
             return Err(self.non_finite(ci, start));
         }
@@ -619,7 +633,14 @@ impl Execution {
         for o in observers.iter_mut() {
             o.start(&self.layout)?;
         }
-        match self.step_to_end(observers) {
+        self.exchanged_only = observers.is_empty();
+        let stepped = self.step_to_end(observers);
+        let stepped = match stepped {
+            Ok(s) if self.exchanged_only => self.read_all_outputs().map(|()| s),
+            other => other,
+        };
+        self.exchanged_only = false;
+        match stepped {
             Ok(stepped) => {
                 self.terminate_all()?;
                 for o in observers.iter_mut() {
@@ -691,6 +712,20 @@ impl Execution {
             loop_ticks: ticks::now().wrapping_sub(loop_ticks_start).max(1),
             pacer,
         })
+    }
+
+    /// Reads every output of every component (after a run that read only the exchanged
+    /// ones), checking that the Real ones are finite.
+    fn read_all_outputs(&mut self) -> Result<(), ExecError> {
+        let t = self.time();
+        for ci in 0..self.comps.len() {
+            let c = &mut self.comps[ci];
+            c.get_outputs(&mut self.store).map_err(|e| step_err(t, e))?;
+            if !c.outputs_finite(&self.store, false) {
+                return Err(self.non_finite(ci, t));
+            }
+        }
+        Ok(())
     }
 
     fn terminate_all(&mut self) -> Result<(), ExecError> {

@@ -305,9 +305,18 @@ impl Slots {
             let v = &md.variables[vi];
             v.causality == Causality::Input && v.declared_type.kind() == k && drive.drives(&r(vi))
         };
-        let (real_out_vrs, real_out) = self.take(system, ci, &|vi| is_out(vi, ValueKind::Real));
-        let (int_out_vrs, int_out) = self.take(system, ci, &|vi| is_out(vi, ValueKind::Integer));
-        let (bool_out_vrs, bool_out) = self.take(system, ci, &|vi| is_out(vi, ValueKind::Boolean));
+        // What the run needs every step even when nothing is recorded; these come first in
+        // each output range (see `Comp::get_exchanged`).
+        let exchanged = |vi: usize| sources.contains(&r(vi)) || drive.scenario.contains(&r(vi));
+        let mut outputs = |k: ValueKind| {
+            let (mut vrs, hot) = self.take(system, ci, &|vi| is_out(vi, k) && exchanged(vi));
+            let (rest, cold) = self.take(system, ci, &|vi| is_out(vi, k) && !exchanged(vi));
+            vrs.extend(rest);
+            (vrs, hot.start..cold.end, hot.len())
+        };
+        let (real_out_vrs, real_out, real_hot) = outputs(ValueKind::Real);
+        let (int_out_vrs, int_out, int_hot) = outputs(ValueKind::Integer);
+        let (bool_out_vrs, bool_out, bool_hot) = outputs(ValueKind::Boolean);
         let (real_in_vrs, real_in) = self.take(system, ci, &|vi| is_in(vi, ValueKind::Real));
         let (int_in_vrs, int_in) = self.take(system, ci, &|vi| is_in(vi, ValueKind::Integer));
         let (bool_in_vrs, bool_in) = self.take(system, ci, &|vi| is_in(vi, ValueKind::Boolean));
@@ -316,7 +325,15 @@ impl Slots {
             logged_ranges.extend([&real_in, &int_in, &bool_in]);
         }
         for range in logged_ranges {
-            for s in range.clone() {
+            // Recorded in declaration order, whatever the slot order.
+            let mut slotted: Vec<(usize, usize)> = self
+                .slot_of
+                .iter()
+                .filter(|(r, s)| r.component == ci && range.contains(*s))
+                .map(|(r, s)| (r.variable, *s))
+                .collect();
+            slotted.sort_unstable();
+            for (_, s) in slotted {
                 let v = logged(system, &self.slot_of, ci, s);
                 self.layout.variables.push(v);
             }
@@ -337,6 +354,7 @@ impl Slots {
             int_out,
             bool_out_vrs,
             bool_out,
+            exchanged: [real_hot, int_hot, bool_hot],
             real_in_vrs,
             real_in,
             int_in_vrs,

@@ -47,6 +47,9 @@ pub struct Stage<'a> {
     pub(super) profile: bool,
     /// Whether initialization is over (events on outputs then refresh them at once).
     pub(super) initialized: bool,
+    /// Nothing records the outputs: a step reads only those the run needs
+    /// ([`Comp::get_exchanged`]).
+    pub(super) exchanged_only: bool,
 }
 
 impl Stage<'_> {
@@ -100,13 +103,19 @@ impl Stage<'_> {
             .map_err(|e| step_err(t, e))
     }
 
-    /// Reads component `ci`'s outputs into the store; `false` when a Real output is not
-    /// finite (the caller stops the run with [`ExecError::NonFinite`]).
+    /// Reads component `ci`'s outputs into the store (only the exchanged ones when
+    /// nothing records them); `false` when a Real output read is not finite (the caller
+    /// stops the run with [`ExecError::NonFinite`]).
     #[inline]
     pub fn get_outputs(&mut self, ci: usize, t: f64) -> Result<bool, ExecError> {
         let c = &mut self.comps[ci];
-        c.get_outputs(self.store).map_err(|e| step_err(t, e))?;
-        Ok(c.outputs_finite(self.store))
+        let read = if self.exchanged_only {
+            c.get_exchanged(self.store)
+        } else {
+            c.get_outputs(self.store)
+        };
+        read.map_err(|e| step_err(t, e))?;
+        Ok(c.outputs_finite(self.store, self.exchanged_only))
     }
 
     /// Sets component `ci`'s inputs and reads its outputs, in initialization mode.

@@ -13,6 +13,7 @@ use crate::instance::{FmuError, SavedState};
 pub(super) const OK: c_int = 0;
 pub(super) const WARNING: c_int = 1;
 pub(super) const DISCARD: c_int = 2;
+pub(super) const ERROR: c_int = 3;
 pub(super) const FATAL: c_int = 4;
 
 /// An `fmi2FMUstate` / `fmi3FMUState`: an opaque pointer owned by the FMU.
@@ -26,6 +27,10 @@ pub(super) struct Guard {
     version: &'static str,
     /// After a Fatal status no function may be called any more (not even FreeInstance).
     pub fatal: bool,
+    /// The FMU returned Error and is in its Error state: both standards then allow only
+    /// getters, the FMU-state functions, Reset and FreeInstance, so Terminate is not
+    /// called (a successful Reset or state restore leaves the Error state).
+    pub errored: bool,
     /// The FMU states this instance made and has not freed.
     pub states: Vec<RawState>,
 }
@@ -36,6 +41,7 @@ impl Guard {
             name: name.to_owned(),
             version,
             fatal: false,
+            errored: false,
             states: Vec::new(),
         }
     }
@@ -44,16 +50,36 @@ impl Guard {
     pub fn check(&mut self, function: &'static str, status: c_int) -> Result<(), FmuError> {
         match status {
             OK | WARNING => Ok(()),
-            s => {
-                if s == FATAL {
-                    self.fatal = true;
-                }
-                Err(FmuError::Status {
-                    instance: self.name.clone(),
-                    function,
-                    status: logging::status_name(self.version, s),
-                })
-            }
+            s => Err(self.failed(function, s)),
+        }
+    }
+
+    /// The error for a failed status (out of line: the hot path only compares).
+    #[cold]
+    #[inline(never)]
+    fn failed(&mut self, function: &'static str, status: c_int) -> FmuError {
+        match status {
+            FATAL => self.fatal = true,
+            ERROR => self.errored = true,
+            _ => {}
+        }
+        FmuError::Status {
+            instance: self.name.clone(),
+            function,
+            status: logging::status_name(self.version, status),
+        }
+    }
+
+    /// Refuses Terminate after an Error status (see [`Guard::errored`]).
+    pub fn not_errored(&self, function: &'static str) -> Result<(), FmuError> {
+        if self.errored {
+            Err(self.other(format!(
+                "{function}: not called, the FMU is in its Error state after an earlier \
+                 {v}Error (only {v}Reset or {v}FreeInstance may follow)",
+                v = self.version
+            )))
+        } else {
+            Ok(())
         }
     }
 
@@ -170,7 +196,10 @@ impl Guard {
         let p = self.states[self.known_state(state)?];
         // SAFETY: a live state of this instance (checked above).
         let status = unsafe { f(instance, p) };
-        self.check(n.set, status)
+        self.check(n.set, status)?;
+        // The instance is back in the state it was saved in, which was not Error.
+        self.errored = false;
+        Ok(())
     }
 
     /// Free-FMU-state; the state is forgotten whatever the status.
@@ -348,6 +377,7 @@ macro_rules! shared_instance_methods {
         }
 
         fn terminate(&mut self) -> Result<(), FmuError> {
+            self.guard.not_errored($terminate)?;
             self.$call(self.api.terminate, $terminate)?;
             self.phase = Phase::Terminated;
             Ok(())
@@ -355,6 +385,7 @@ macro_rules! shared_instance_methods {
 
         fn reset(&mut self) -> Result<(), FmuError> {
             self.$call(self.api.reset, $reset)?;
+            self.guard.errored = false;
             self.phase = Phase::Instantiated;
             Ok(())
         }

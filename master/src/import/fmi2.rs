@@ -377,7 +377,9 @@ impl CoSimInstance for Fmi2Instance {
 impl Drop for Fmi2Instance {
     fn drop(&mut self) {
         if !self.guard.fatal {
+            // Terminate only an instance that may take it: not after an Error status.
             if matches!(self.phase, Phase::Initialization | Phase::Stepping)
+                && !self.guard.errored
                 && let Err(e) = self.terminate()
             {
                 tracing::warn!(instance = %self.guard.name, "while dropping the instance: {e}");

@@ -1,7 +1,6 @@
 //! FMI 3.0 Co-Simulation: the C API (types declared from the standard's text) and
 //! [`Fmi3Instance`].
 
-use std::collections::HashMap;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::path::Path;
 
@@ -165,7 +164,13 @@ pub struct Fmi3Instance {
     guard: Guard,
     phase: Phase,
     /// Declared type of every (scalar) variable, by value reference (unique in FMI 3.0).
-    types: HashMap<u32, DeclaredType>,
+    types: TypeTable,
+    /// Value-reference lists checked before (the master asks for the same few lists every
+    /// step): a repeated list is recognised by one comparison of its contents and not
+    /// checked again; a list of mixed declared types keeps its split into one list per type.
+    lists: Vec<CheckedList>,
+    /// Conversion buffers, reused so that no get or set allocates once they have grown.
+    scratch: Scratch,
     _c_strings: [CString; 3],
     fmu: Claim,
 }
@@ -173,6 +178,117 @@ pub struct Fmi3Instance {
 // SAFETY: as for `Fmi2Instance`: FMI 3.0 allows calls from any thread if they are not
 // concurrent, and every use of the raw pointers goes through `&mut self`. Not `Sync`.
 unsafe impl Send for Fmi3Instance {}
+
+/// The declared type of every variable by value reference, looked up on every get and
+/// set to refuse a reference of the wrong type before the FMU sees it. A dense table
+/// indexed by value reference when the references are compact (the usual numbering
+/// 0, 1, 2, …), else a sorted list searched by bisection: either costs a few nanoseconds
+/// per value reference, where hashing each one cost more than the C call it guarded.
+enum TypeTable {
+    Dense(Vec<Option<DeclaredType>>),
+    Sorted(Vec<(u32, DeclaredType)>),
+}
+
+impl TypeTable {
+    /// Largest dense table per variable: beyond it (value references such as 1e9 in a
+    /// small FMU) the sorted list keeps memory proportional to the variable count.
+    const DENSE_SLACK: usize = 4;
+
+    fn new(entries: impl Iterator<Item = (u32, DeclaredType)>) -> TypeTable {
+        let mut sorted: Vec<(u32, DeclaredType)> = entries.collect();
+        // Stable sort, then keep the last of equal references (as a map insert would).
+        sorted.sort_by_key(|(vr, _)| *vr);
+        let mut dedup: Vec<(u32, DeclaredType)> = Vec::with_capacity(sorted.len());
+        for e in sorted {
+            match dedup.last_mut() {
+                Some(last) if last.0 == e.0 => *last = e,
+                _ => dedup.push(e),
+            }
+        }
+        let max = dedup.last().map_or(0, |(vr, _)| *vr as usize);
+        if max < Self::DENSE_SLACK * dedup.len() + 1024 {
+            let mut dense = vec![None; max + 1];
+            for (vr, ty) in dedup {
+                dense[vr as usize] = Some(ty);
+            }
+            TypeTable::Dense(dense)
+        } else {
+            TypeTable::Sorted(dedup)
+        }
+    }
+
+    #[inline]
+    fn get(&self, vr: u32) -> Option<DeclaredType> {
+        match self {
+            TypeTable::Dense(d) => d.get(vr as usize).copied().flatten(),
+            TypeTable::Sorted(s) => s
+                .binary_search_by_key(&vr, |(v, _)| *v)
+                .ok()
+                .map(|i| s[i].1),
+        }
+    }
+}
+
+/// A value-reference list found to be variables of value kind `kind`: their common
+/// declared type, or (say Int32 and Enumeration outputs read with one `get_integer`) one
+/// sub-list per declared type, with the positions its values go to, in first-seen order.
+struct CheckedList {
+    kind: ValueKind,
+    vrs: Box<[u32]>,
+    uniform: Option<DeclaredType>,
+    groups: Vec<TypeGroup>,
+}
+
+/// What a checked list resolves to.
+enum Checked {
+    Uniform(DeclaredType),
+    /// Mixed types; the index of its [`CheckedList`].
+    Mixed(usize),
+    /// Mixed types, not remembered (the instance's list of lists is full).
+    MixedOnce(Vec<TypeGroup>),
+}
+
+struct TypeGroup {
+    ty: DeclaredType,
+    vrs: Vec<u32>,
+    positions: Vec<usize>,
+}
+
+/// How many lists an instance remembers; a master asks for a handful per instance, and
+/// beyond the limit a list is checked (and split) afresh on each call: correct, slower.
+const MAX_LISTS: usize = 64;
+
+/// Buffers for values whose C type is not the carrier type, and for regrouping mixed lists.
+#[derive(Default)]
+struct Scratch {
+    f32: Vec<f32>,
+    i8: Vec<i8>,
+    u8: Vec<u8>,
+    i16: Vec<i16>,
+    u16: Vec<u16>,
+    i32: Vec<i32>,
+    u32: Vec<u32>,
+    u64: Vec<u64>,
+    f64: Vec<f64>,
+    i64: Vec<i64>,
+}
+
+/// The carrier types of the trait's getters and setters, each with its regrouping buffer.
+trait Carrier: Copy + Default {
+    fn scratch(s: &mut Scratch) -> &mut Vec<Self>;
+}
+
+impl Carrier for f64 {
+    fn scratch(s: &mut Scratch) -> &mut Vec<f64> {
+        &mut s.f64
+    }
+}
+
+impl Carrier for i64 {
+    fn scratch(s: &mut Scratch) -> &mut Vec<i64> {
+        &mut s.i64
+    }
+}
 
 /// A per-declared-type getter / setter (one C call for value references of one type).
 type GetTyped<T> = fn(&mut Fmi3Instance, DeclaredType, &[u32], &mut [T]) -> Result<(), FmuError>;
@@ -187,9 +303,9 @@ macro_rules! resolve {
 
 /// Call one typed FMI 3.0 getter and convert the values to the trait's carrier type.
 macro_rules! get_typed {
-    ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $out:expr, $conv:expr) => {{
+    ($self:ident, $field:ident, $name:literal, $cty:ident, $vrs:expr, $out:expr, $conv:expr) => {{
         let f = resolve!($self, $field, $name);
-        let out = ($out, &mut Vec::<$cty>::new());
+        let out = ($out, &mut $self.scratch.$cty);
         $self
             .guard
             .get_converted($name, f, $self.instance, $vrs, out, $conv)
@@ -198,9 +314,9 @@ macro_rules! get_typed {
 
 /// Call one typed FMI 3.0 setter after converting (range-checked) from the carrier type.
 macro_rules! set_typed {
-    ($self:ident, $field:ident, $name:literal, $cty:ty, $vrs:expr, $vals:expr) => {{
+    ($self:ident, $field:ident, $name:literal, $cty:ident, $vrs:expr, $vals:expr) => {{
         let f = resolve!($self, $field, $name);
-        let vals = ($vals, &mut Vec::<$cty>::new());
+        let vals = ($vals, &mut $self.scratch.$cty);
         let c_type = stringify!($cty);
         $self
             .guard
@@ -234,11 +350,11 @@ impl Fmi3Instance {
         resources.push(std::path::MAIN_SEPARATOR);
         let token = ("instantiationToken", md.instantiation_token.as_str());
         let [c_name, c_token, c_resources] = instantiate_strings(instance_name, token, resources)?;
-        let types = md
-            .variables
-            .iter()
-            .map(|v| (v.value_reference, v.declared_type))
-            .collect();
+        let types = TypeTable::new(
+            md.variables
+                .iter()
+                .map(|v| (v.value_reference, v.declared_type)),
+        );
         let env = Box::into_raw(Box::new(LogContext {
             instance_name: instance_name.to_string(),
             model_name: md.model_name.clone(),
@@ -277,6 +393,8 @@ impl Fmi3Instance {
             guard: Guard::new(instance_name, "fmi3"),
             phase: Phase::Instantiated,
             types,
+            lists: Vec::new(),
+            scratch: Scratch::default(),
             _c_strings: [c_name, c_token, c_resources],
             fmu,
         };
@@ -319,34 +437,122 @@ impl Fmi3Instance {
         Ok(if uniform { first } else { None })
     }
 
+    #[inline]
     fn type_of(&self, vr: u32, kind: ValueKind, op: &str) -> Result<DeclaredType, FmuError> {
-        match self.types.get(&vr) {
-            Some(t) if t.kind() == kind => Ok(*t),
-            Some(t) => Err(self.guard.other(format!(
-                "{op}: value reference {vr} is a {t:?} variable, not {kind:?}"
-            ))),
-            None => Err(self.guard.other(format!(
-                "{op}: value reference {vr} is not a scalar variable of this FMU"
-            ))),
+        match self.types.get(vr) {
+            Some(t) if t.kind() == kind => Ok(t),
+            Some(t) => Err(self.wrong_type(vr, t, kind, op)),
+            None => Err(self.unknown_vr(vr, op)),
         }
     }
 
-    /// Distinct declared types of `vrs`, in first-seen order, with their positions.
-    fn groups(
+    #[cold]
+    fn wrong_type(
         &self,
-        vrs: &[u32],
-        kind: ValueKind,
+        vr: u32,
+        t: DeclaredType,
+        wanted: impl std::fmt::Debug,
         op: &str,
-    ) -> Result<Vec<(DeclaredType, Vec<usize>)>, FmuError> {
-        let mut groups: Vec<(DeclaredType, Vec<usize>)> = Vec::new();
-        for (i, vr) in vrs.iter().enumerate() {
-            let ty = self.type_of(*vr, kind, op)?;
-            match groups.iter_mut().find(|(t, _)| *t == ty) {
-                Some((_, idx)) => idx.push(i),
-                None => groups.push((ty, vec![i])),
+    ) -> FmuError {
+        self.guard.other(format!(
+            "{op}: value reference {vr} is a {t:?} variable, not {wanted:?}"
+        ))
+    }
+
+    #[cold]
+    fn unknown_vr(&self, vr: u32, op: &str) -> FmuError {
+        self.guard.other(format!(
+            "{op}: value reference {vr} is not a scalar variable of this FMU"
+        ))
+    }
+
+    /// Checks that every value reference of `vrs` is a variable of value kind `kind`,
+    /// once per distinct list: a list seen before is recognised by comparing its contents
+    /// (a few nanoseconds for the master's lists, where a lookup per value reference cost
+    /// more than the C call). Single references are looked up directly, not remembered
+    /// (the one-off parameter bindings would fill the list of lists).
+    fn check_list(&mut self, vrs: &[u32], kind: ValueKind, op: &str) -> Result<Checked, FmuError> {
+        if let [vr] = vrs {
+            return Ok(Checked::Uniform(self.type_of(*vr, kind, op)?));
+        }
+        let found = self
+            .lists
+            .iter()
+            .position(|l| l.vrs.len() == vrs.len() && l.kind == kind && *l.vrs == *vrs);
+        if let Some(i) = found {
+            return Ok(match self.lists[i].uniform {
+                Some(ty) => Checked::Uniform(ty),
+                None => Checked::Mixed(i),
+            });
+        }
+        let uniform = self.uniform_type(vrs, kind, op)?;
+        let groups = match uniform {
+            Some(_) => Vec::new(),
+            None => self.split_by_type(vrs),
+        };
+        if self.lists.len() >= MAX_LISTS {
+            return Ok(match uniform {
+                Some(ty) => Checked::Uniform(ty),
+                None => Checked::MixedOnce(groups),
+            });
+        }
+        self.lists.push(CheckedList {
+            kind,
+            vrs: vrs.into(),
+            uniform,
+            groups,
+        });
+        Ok(match uniform {
+            Some(ty) => Checked::Uniform(ty),
+            None => Checked::Mixed(self.lists.len() - 1),
+        })
+    }
+
+    /// One sub-list per declared type of the (checked) list `vrs`, in first-seen order.
+    fn split_by_type(&self, vrs: &[u32]) -> Vec<TypeGroup> {
+        let mut groups: Vec<TypeGroup> = Vec::new();
+        for (i, &vr) in vrs.iter().enumerate() {
+            let Some(ty) = self.types.get(vr) else {
+                continue; // not reached: the list was checked
+            };
+            match groups.iter_mut().find(|g| g.ty == ty) {
+                Some(g) => {
+                    g.vrs.push(vr);
+                    g.positions.push(i);
+                }
+                None => groups.push(TypeGroup {
+                    ty,
+                    vrs: vec![vr],
+                    positions: vec![i],
+                }),
             }
         }
-        Ok(groups)
+        groups
+    }
+
+    /// Runs `each` over the type groups of a mixed list, lending the remembered groups out
+    /// of `lists` for the duration (no copy, no allocation).
+    fn for_each_group(
+        &mut self,
+        mixed: Checked,
+        mut each: impl FnMut(&mut Self, &TypeGroup) -> Result<(), FmuError>,
+    ) -> Result<(), FmuError> {
+        let (slot, groups) = match mixed {
+            Checked::Mixed(i) => (Some(i), std::mem::take(&mut self.lists[i].groups)),
+            Checked::MixedOnce(groups) => (None, groups),
+            Checked::Uniform(_) => (None, Vec::new()),
+        };
+        let mut result = Ok(());
+        for g in &groups {
+            result = each(self, g);
+            if result.is_err() {
+                break;
+            }
+        }
+        if let Some(i) = slot {
+            self.lists[i].groups = groups;
+        }
+        result
     }
 
     fn get_real_typed(
@@ -383,7 +589,7 @@ impl Fmi3Instance {
             }
             _ => {
                 let f = resolve!(self, set_float32, "fmi3SetFloat32");
-                let vals = (vals, &mut Vec::<f32>::new());
+                let vals = (vals, &mut self.scratch.f32);
                 // f32 has no range check: rounding to the nearest f32 is what a Float32 is.
                 self.guard.set_converted(
                     "fmi3SetFloat32",
@@ -448,7 +654,7 @@ impl Fmi3Instance {
             // Bit pattern, the inverse of the getter's.
             _ => {
                 let f = resolve!(self, set_uint64, "fmi3SetUInt64");
-                let vals = (vals, &mut Vec::<u64>::new());
+                let vals = (vals, &mut self.scratch.u64);
                 self.guard
                     .set_converted("fmi3SetUInt64", f, self.instance, vrs, vals, "u64", |v| {
                         Some(v as u64)
@@ -459,7 +665,7 @@ impl Fmi3Instance {
 
     /// Getter over possibly mixed declared types: one C call per type, results scattered
     /// back into request order.
-    fn get_grouped<T: Copy + Default>(
+    fn get_grouped<T: Carrier>(
         &mut self,
         vrs: &[u32],
         out: &mut [T],
@@ -472,21 +678,25 @@ impl Fmi3Instance {
         if vrs.is_empty() {
             return Ok(());
         }
-        if let Some(ty) = self.uniform_type(vrs, kind, op)? {
-            return call(self, ty, vrs, out);
-        }
-        for (ty, idx) in self.groups(vrs, kind, op)? {
-            let sub_vrs: Vec<u32> = idx.iter().map(|i| vrs[*i]).collect();
-            let mut sub = vec![T::default(); idx.len()];
-            call(self, ty, &sub_vrs, &mut sub)?;
-            for (i, v) in idx.iter().zip(sub) {
-                out[*i] = v;
+        let mixed = match self.check_list(vrs, kind, op)? {
+            Checked::Uniform(ty) => return call(self, ty, vrs, out),
+            mixed => mixed,
+        };
+        let mut sub = std::mem::take(T::scratch(&mut self.scratch));
+        let result = self.for_each_group(mixed, |inst, g| {
+            sub.clear();
+            sub.resize(g.vrs.len(), T::default());
+            call(inst, g.ty, &g.vrs, &mut sub)?;
+            for (&i, &v) in g.positions.iter().zip(&sub) {
+                out[i] = v;
             }
-        }
-        Ok(())
+            Ok(())
+        });
+        *T::scratch(&mut self.scratch) = sub;
+        result
     }
 
-    fn set_grouped<T: Copy>(
+    fn set_grouped<T: Carrier>(
         &mut self,
         vrs: &[u32],
         vals: &[T],
@@ -499,31 +709,26 @@ impl Fmi3Instance {
         if vrs.is_empty() {
             return Ok(());
         }
-        if let Some(ty) = self.uniform_type(vrs, kind, op)? {
-            return call(self, ty, vrs, vals);
-        }
-        for (ty, idx) in self.groups(vrs, kind, op)? {
-            let sub_vrs: Vec<u32> = idx.iter().map(|i| vrs[*i]).collect();
-            let sub: Vec<T> = idx.iter().map(|i| vals[*i]).collect();
-            call(self, ty, &sub_vrs, &sub)?;
-        }
-        Ok(())
+        let mixed = match self.check_list(vrs, kind, op)? {
+            Checked::Uniform(ty) => return call(self, ty, vrs, vals),
+            mixed => mixed,
+        };
+        let mut sub = std::mem::take(T::scratch(&mut self.scratch));
+        let result = self.for_each_group(mixed, |inst, g| {
+            sub.clear();
+            sub.extend(g.positions.iter().map(|&i| vals[i]));
+            call(inst, g.ty, &g.vrs, &sub)
+        });
+        *T::scratch(&mut self.scratch) = sub;
+        result
     }
 
     fn check_kind(&self, vrs: &[u32], ty: DeclaredType, op: &str) -> Result<(), FmuError> {
-        for vr in vrs {
+        for &vr in vrs {
             match self.types.get(vr) {
-                Some(t) if *t == ty => {}
-                Some(t) => {
-                    return Err(self.guard.other(format!(
-                        "{op}: value reference {vr} is a {t:?} variable, not {ty:?}"
-                    )));
-                }
-                None => {
-                    return Err(self.guard.other(format!(
-                        "{op}: value reference {vr} is not a scalar variable of this FMU"
-                    )));
-                }
+                Some(t) if t == ty => {}
+                Some(t) => return Err(self.wrong_type(vr, t, ty, op)),
+                None => return Err(self.unknown_vr(vr, op)),
             }
         }
         Ok(())
@@ -582,7 +787,8 @@ impl CoSimInstance for Fmi3Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.set_boolean, vrs.len(), values.len())?;
-        self.check_kind(vrs, DeclaredType::Boolean, F)?;
+        // Boolean is the only declared type of value kind Boolean.
+        self.check_list(vrs, ValueKind::Boolean, F)?;
         // SAFETY: both buffers hold vrs.len() elements; Rust bool has C99 bool's ABI.
         let s = unsafe {
             f(
@@ -601,10 +807,13 @@ impl CoSimInstance for Fmi3Instance {
         let f = self
             .guard
             .prepare_values(F, self.api.get_boolean, vrs.len(), values.len())?;
-        self.check_kind(vrs, DeclaredType::Boolean, F)?;
+        // Boolean is the only declared type of value kind Boolean.
+        self.check_list(vrs, ValueKind::Boolean, F)?;
         // Read into bytes first: an FMU writing a value other than 0/1 must not produce an
         // invalid Rust bool.
-        let mut buf = vec![0u8; vrs.len()];
+        let buf = &mut self.scratch.u8;
+        buf.clear();
+        buf.resize(vrs.len(), 0);
         // SAFETY: the buffer holds vrs.len() one-byte bools.
         let s = unsafe {
             f(
@@ -616,8 +825,8 @@ impl CoSimInstance for Fmi3Instance {
             )
         };
         self.guard.check(F, s)?;
-        for (o, b) in values.iter_mut().zip(buf) {
-            *o = b != 0;
+        for (o, b) in values.iter_mut().zip(&self.scratch.u8) {
+            *o = *b != 0;
         }
         Ok(())
     }
@@ -772,7 +981,9 @@ impl Drop for Fmi3Instance {
             tracing::error!(instance = %self.guard.name, "FMU reported fmi3Fatal: instance leaked");
             return;
         }
+        // Terminate only an instance that may take it: not after an Error status.
         if matches!(self.phase, Phase::Initialization | Phase::Stepping)
+            && !self.guard.errored
             && let Err(e) = self.terminate()
         {
             tracing::warn!(instance = %self.guard.name, "while dropping the instance: {e}");

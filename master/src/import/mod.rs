@@ -20,7 +20,13 @@
 //! variables, `get_integer`/`set_integer` Int8…UInt64 and Enumeration (FMI 3.0 enumerations
 //! go through `fmi3GetInt64`). A request may mix declared types: the instance groups the
 //! value references by declared type, makes one C call per type, and scatters the results
-//! back in request order. UInt64 values above `i64::MAX` travel as their two's-complement
+//! back in request order. An instance remembers the lists it was asked for (a master asks
+//! for the same few every step): a repeated list is recognised by comparing its contents
+//! and is neither checked nor regrouped again, and conversion buffers are reused, so a get
+//! or set allocates nothing and costs no lookup per value reference. After an Error status
+//! the instance is in the standard's Error state and `terminate` (also when dropped) is not
+//! called; a successful `reset` or state restore leaves it. UInt64 values above `i64::MAX`
+//! travel as their two's-complement
 //! bit pattern in the `i64`. Integer values that do not fit the declared type are rejected
 //! with an error instead of being truncated.
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use super::pipe::{RowPipe, RowSink, write_err};
-use super::{FLUSH_INTERVAL, Layout, Observer, ObserverError, write_value};
+use super::{FLUSH_INTERVAL, Layout, Observer, ObserverError, format_value};
 use crate::model_description::ValueKind;
 
 /// Rows handed to the writer in one message.
@@ -41,26 +41,81 @@ impl CsvObserver {
     }
 }
 
+/// Text written per `write` call: small enough that the formatted rows are still in the
+/// cache when the kernel copies them (writing a 4096-row batch of 12 MB at once cost more
+/// in that copy than the formatting), large enough that the calls cost nothing.
+const WRITE_BYTES: usize = 128 * 1024;
+
 struct CsvSink {
     file: File,
     kinds: Vec<ValueKind>,
-    text: String,
+    /// Per column: the last value's bits and its text, so an unchanged value (a flag, a
+    /// held output, a constant) is copied instead of formatted again.
+    last: Vec<Cached>,
+    /// The text being assembled; always longer than what is written, so that each cell
+    /// can be copied as a fixed [`CELL`] bytes (a few moves) instead of a `memcpy` call of
+    /// its exact length, which cost more than the formatting.
+    buf: Vec<u8>,
+}
+
+/// The longest cell: `-2.2250738585072014e-308` (integers are at most 20 bytes).
+const CELL: usize = 24;
+
+/// One column's last value and its CSV text.
+#[derive(Clone, Copy)]
+struct Cached {
+    bits: u64,
+    len: u8,
+    text: [u8; CELL],
+}
+
+impl Cached {
+    /// Nothing cached (`len` 0: every value's text has at least one byte).
+    const EMPTY: Cached = Cached {
+        bits: 0,
+        len: 0,
+        text: [0; CELL],
+    };
 }
 
 impl RowSink for CsvSink {
     fn write_rows(&mut self, rows: &[f64], width: usize) -> std::io::Result<()> {
-        self.text.clear();
-        for row in rows.chunks_exact(width) {
-            for (i, (&v, &kind)) in row.iter().zip(&self.kinds).enumerate() {
-                if i > 0 {
-                    self.text.push(',');
-                }
-                write_value(&mut self.text, kind, v);
-            }
-            self.text.push('\n');
+        // A row is at most `width` cells, their commas and a newline; the slack lets the
+        // last cell's fixed-size copy run past its end.
+        let need = WRITE_BYTES + width * (CELL + 1) + 1 + CELL;
+        if self.buf.len() < need {
+            self.buf.resize(need, 0);
         }
-        // One write per batch of whole lines: unbuffered, so nothing waits in user space.
-        self.file.write_all(self.text.as_bytes())
+        let buf = &mut self.buf[..];
+        let mut pos = 0;
+        for row in rows.chunks_exact(width) {
+            for (i, ((&v, &kind), last)) in
+                row.iter().zip(&self.kinds).zip(&mut self.last).enumerate()
+            {
+                if i > 0 {
+                    buf[pos] = b',';
+                    pos += 1;
+                }
+                if v.to_bits() != last.bits || last.len == 0 {
+                    let n = format_value(&mut buf[pos..pos + CELL], kind, v);
+                    last.text.copy_from_slice(&buf[pos..pos + CELL]);
+                    last.len = n as u8;
+                    last.bits = v.to_bits();
+                    pos += n;
+                } else {
+                    buf[pos..pos + CELL].copy_from_slice(&last.text);
+                    pos += usize::from(last.len);
+                }
+            }
+            buf[pos] = b'\n';
+            pos += 1;
+            if pos >= WRITE_BYTES {
+                self.file.write_all(&buf[..pos])?;
+                pos = 0;
+            }
+        }
+        // Whole lines only, and nothing left waiting in user space.
+        self.file.write_all(&buf[..pos])
     }
     fn flush(&mut self) -> std::io::Result<()> {
         Ok(())
@@ -89,8 +144,9 @@ impl Observer for CsvObserver {
         kinds.extend(layout.variables.iter().map(|v| v.kind));
         let sink = CsvSink {
             file,
+            last: vec![Cached::EMPTY; kinds.len()],
             kinds,
-            text: String::new(),
+            buf: Vec::new(),
         };
         let slots = layout.variables.iter().map(|v| v.slot).collect();
         self.pipe = Some(RowPipe::start(

@@ -1,6 +1,15 @@
 //! Foxglove views in MCAP results: link frames (`foxglove.FrameTransforms`), the arm's
 //! bodies (`foxglove.SceneUpdate`), joint states and controller signals as typed messages.
 //!
+//! Joint states (`sensor_msgs/msg/JointState`) and signals (`exocosim_msgs/msg/…`, a
+//! `builtin_interfaces/Time timestamp` and one `float64` per field) are ROS 2 messages in
+//! CDR, written at every output row like the components' channels. The frames and the
+//! scene are JSON with Foxglove's own schemas (the 3D panel knows them by name); the
+//! frames are derived from recorded outputs, so they are published at `frame_period`
+//! (default every 10 ms of simulation time, which a 3D view at screen rates never
+//! misses) rather than at every row, and the scene, which never changes, at
+//! `scene_period`.
+//!
 //! Which variables carry what is not hard-wired: a small *view spec* (TOML, YAML or JSON)
 //! maps recorded `component.variable`s to frames, joints and signals. Each frame is the
 //! product, left to right, of an optional translation, an optional roll–pitch–yaw rotation,
@@ -12,6 +21,7 @@
 //!
 //! ```toml
 //! root = "world"                 # the fixed frame (default "world")
+//! frame_period = 0.01            # publish the frames every this many seconds (default 0.01)
 //! scene_period = 1.0             # re-publish the scene every this many seconds (default 1)
 //!
 //! [[frames]]
@@ -29,6 +39,9 @@
 //! fields = { theta_dyn1 = "adm1.theta_dyn", tau_user1 = "adm1.tau_user" }
 //! ```
 //!
+//! Signal field names must be ROS 2 field names (lower-case letters, digits and single
+//! underscores, starting with a letter).
+//!
 //! The message layouts follow Foxglove's published schemas (`foxglove.FrameTransforms`,
 //! `foxglove.SceneUpdate`: field names, nesting, `{sec, nsec}` times); the JSON schemas
 //! written into the file are generated here from those layouts.
@@ -41,6 +54,7 @@ use serde::Deserialize;
 use serde_json::{Value as Json, json};
 
 use super::Layout;
+use super::cdr::{self, Template};
 
 /// A number in the spec: a constant or the name of a recorded variable.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -160,6 +174,9 @@ fn default_root() -> String {
 fn default_scene_period() -> f64 {
     1.0
 }
+fn default_frame_period() -> f64 {
+    0.01
+}
 fn default_tf_topic() -> String {
     "/tf".into()
 }
@@ -175,6 +192,10 @@ pub struct ViewSpec {
     pub root: String,
     #[serde(default = "default_scene_period")]
     pub scene_period: f64,
+    /// Publish the frame transforms at most this often \[s\] (every row when the output
+    /// interval is longer).
+    #[serde(default = "default_frame_period")]
+    pub frame_period: f64,
     #[serde(default = "default_tf_topic")]
     pub tf_topic: String,
     #[serde(default = "default_scene_topic")]
@@ -261,17 +282,28 @@ struct Frame {
 #[derive(Debug, Clone)]
 struct JointStates {
     topic: String,
-    names: Vec<String>,
-    position: Vec<usize>,
-    velocity: Vec<Option<usize>>,
-    effort: Vec<Option<usize>>,
+    message: Template,
 }
 
 #[derive(Debug, Clone)]
 struct Signals {
     topic: String,
-    /// `(",\"name\":", column)`.
-    fields: Vec<(String, usize)>,
+    /// `exocosim_msgs/msg/<Name>`.
+    schema_name: String,
+    definition: String,
+    message: Template,
+}
+
+/// One channel a [`View`] writes.
+#[derive(Debug, Clone)]
+pub struct ViewChannel {
+    pub topic: String,
+    pub schema_name: String,
+    /// `jsonschema` or `ros2msg`.
+    pub schema_encoding: &'static str,
+    pub schema: Vec<u8>,
+    /// `json` or `cdr`.
+    pub message_encoding: &'static str,
 }
 
 /// A view spec resolved against a run's [`Layout`]: every variable is a column of the row
@@ -280,14 +312,20 @@ struct Signals {
 pub struct View {
     root: String,
     scene_period: f64,
+    /// `frame_period` in ns.
+    frame_period_ns: u64,
     tf_topic: String,
     scene_topic: String,
     frames: Vec<Frame>,
-    /// The scene's JSON without its timestamps (they are spliced in when published).
-    scene_entities: Vec<Json>,
+    /// The scene's entities as JSON text, split where each entity's timestamp goes.
+    scene_parts: Vec<String>,
     joint_states: Vec<JointStates>,
     signals: Vec<Signals>,
     next_scene: f64,
+    /// Log time (ns) from which the frames are due again.
+    next_frames_ns: u64,
+    /// Reused for the JSON messages.
+    json: String,
 }
 
 /// A rigid transform: rotation as a unit quaternion `[x, y, z, w]` and a translation.
@@ -547,52 +585,78 @@ fn shape_entity(frame: &str, s: &ShapeSpec, what: &str) -> Result<Json, String> 
     Ok(entity)
 }
 
-/// One `sensor_msgs/JointState` topic with each joint's position (required) and velocity
-/// and effort (optional) resolved to row columns.
+/// One `sensor_msgs/JointState` topic: each joint's position (required), velocity and
+/// effort (optional) resolved to row columns and laid out as one CDR message. ROS leaves a
+/// list empty when no joint has it; where only some joints map one, the others are NaN.
 fn joint_states(js: &JointStatesSpec, layout: &Layout) -> Result<JointStates, String> {
     let what = format!("joint_states '{}'", js.topic);
     let opt = |v: &Option<String>| -> Result<Option<usize>, String> {
         v.as_deref().map(|n| column(layout, &what, n)).transpose()
     };
-    let mut j = JointStates {
-        topic: js.topic.clone(),
-        names: Vec::new(),
-        position: Vec::new(),
-        velocity: Vec::new(),
-        effort: Vec::new(),
-    };
+    let mut position = Vec::new();
+    let mut velocity = Vec::new();
+    let mut effort = Vec::new();
     for joint in &js.joints {
-        j.names.push(joint.name.clone());
-        j.position.push(column(layout, &what, &joint.position)?);
-        j.velocity.push(opt(&joint.velocity)?);
-        j.effort.push(opt(&joint.effort)?);
+        position.push(Some(column(layout, &what, &joint.position)?));
+        velocity.push(opt(&joint.velocity)?);
+        effort.push(opt(&joint.effort)?);
     }
-    Ok(j)
+    let mut b = cdr::Builder::new();
+    b.stamp().string("").length(js.joints.len());
+    for joint in &js.joints {
+        b.string(&joint.name);
+    }
+    for list in [&position, &velocity, &effort] {
+        if list.iter().all(Option::is_none) {
+            b.length(0);
+            continue;
+        }
+        b.length(list.len());
+        for c in list {
+            b.value(c.map_or(cdr::Value::Missing, cdr::Value::Real));
+        }
+    }
+    Ok(JointStates {
+        topic: js.topic.clone(),
+        message: b.finish(),
+    })
 }
 
-/// One plain-signals topic; each field's JSON key is serialized once here so writing a
-/// row is only number formatting.
+/// One plain-signals topic as a CDR message: `builtin_interfaces/Time timestamp`, then one
+/// `float64` per field in name order.
 fn signals(s: &SignalsSpec, layout: &Layout) -> Result<Signals, String> {
     let what = format!("signals '{}'", s.topic);
-    let mut fields = Vec::new();
+    let mut definition = "builtin_interfaces/Time timestamp\n".to_owned();
+    let mut b = cdr::Builder::new();
+    b.stamp();
     for (name, var) in &s.fields {
-        let key = serde_json::to_string(name).expect("strings serialize");
-        fields.push((format!(",{key}:"), column(layout, &what, var)?));
+        if !cdr::is_field_name(name) || name == "timestamp" {
+            return Err(format!(
+                "{what}: field '{name}' is not a ROS 2 field name (lower-case letters, digits \
+                 and single underscores, starting with a letter; not 'timestamp')"
+            ));
+        }
+        definition.push_str(&format!("float64 {name}\n"));
+        b.value(cdr::Value::Real(column(layout, &what, var)?));
     }
     Ok(Signals {
         topic: s.topic.clone(),
-        fields,
+        schema_name: String::new(),
+        definition,
+        message: b.finish(),
     })
 }
 
 impl View {
     /// Checks the spec against the recorded variables; errors name the frame/joint/field.
     pub fn new(spec: &ViewSpec, layout: &Layout) -> Result<View, String> {
-        if !(spec.scene_period > 0.0 && spec.scene_period.is_finite()) {
-            return Err(format!(
-                "scene_period {} is not a positive number",
-                spec.scene_period
-            ));
+        for (name, period) in [
+            ("scene_period", spec.scene_period),
+            ("frame_period", spec.frame_period),
+        ] {
+            if !(period > 0.0 && period.is_finite()) {
+                return Err(format!("{name} {period} is not a positive number"));
+            }
         }
         let (frames, scene_entities) = frames(spec, layout)?;
         let joint_states = spec
@@ -600,21 +664,29 @@ impl View {
             .iter()
             .map(|js| joint_states(js, layout))
             .collect::<Result<Vec<_>, _>>()?;
-        let signals = spec
+        let mut signals = spec
             .signals
             .iter()
             .map(|s| signals(s, layout))
             .collect::<Result<Vec<_>, _>>()?;
+        let mut taken = Vec::new();
+        for s in &mut signals {
+            let base = cdr::message_name(&s.topic);
+            s.schema_name = format!("exocosim_msgs/msg/{}", cdr::unique(base, &mut taken, ""));
+        }
         Ok(View {
             root: spec.root.clone(),
             scene_period: spec.scene_period,
+            frame_period_ns: ((spec.frame_period * 1e9).round() as u64).max(1),
             tf_topic: spec.tf_topic.clone(),
             scene_topic: spec.scene_topic.clone(),
             frames,
-            scene_entities,
+            scene_parts: scene_parts(&scene_entities),
             joint_states,
             signals,
             next_scene: f64::NEG_INFINITY,
+            next_frames_ns: 0,
+            json: String::new(),
         })
     }
 
@@ -623,43 +695,58 @@ impl View {
         &self.root
     }
 
-    /// Every channel this view writes: `(topic, schema name, JSON schema)`.
-    pub fn channels(&self) -> Vec<(String, String, Json)> {
+    /// Every channel this view writes, in the order [`View::messages`] numbers them.
+    pub fn channels(&self) -> Vec<ViewChannel> {
+        let json = |topic: &str, name: &str, schema: Json| ViewChannel {
+            topic: topic.to_owned(),
+            schema_name: name.to_owned(),
+            schema_encoding: "jsonschema",
+            schema: schema.to_string().into_bytes(),
+            message_encoding: "json",
+        };
+        let ros2 = |topic: &str, name: &str, text: String| ViewChannel {
+            topic: topic.to_owned(),
+            schema_name: name.to_owned(),
+            schema_encoding: "ros2msg",
+            schema: text.into_bytes(),
+            message_encoding: "cdr",
+        };
         let mut out = Vec::new();
         if !self.frames.is_empty() {
-            out.push((
-                self.tf_topic.clone(),
-                "foxglove.FrameTransforms".to_owned(),
+            out.push(json(
+                &self.tf_topic,
+                "foxglove.FrameTransforms",
                 frame_transforms_schema(),
             ));
         }
-        if !self.scene_entities.is_empty() {
-            out.push((
-                self.scene_topic.clone(),
-                "foxglove.SceneUpdate".to_owned(),
+        if !self.scene_parts.is_empty() {
+            out.push(json(
+                &self.scene_topic,
+                "foxglove.SceneUpdate",
                 scene_update_schema(),
             ));
         }
         for j in &self.joint_states {
-            out.push((
-                j.topic.clone(),
-                "exocosim.JointStates".to_owned(),
-                joint_states_schema(),
+            out.push(ros2(
+                &j.topic,
+                "sensor_msgs/msg/JointState",
+                cdr::schema_text(
+                    cdr::JOINT_STATE_DEFINITION,
+                    &[
+                        ("std_msgs/Header", cdr::HEADER_DEFINITION),
+                        ("builtin_interfaces/Time", cdr::TIME_DEFINITION),
+                    ],
+                ),
             ));
         }
         for s in &self.signals {
-            let mut props = serde_json::Map::new();
-            props.insert("timestamp".into(), time_schema("Simulation time"));
-            for (key, _) in &s.fields {
-                let name: String =
-                    serde_json::from_str(key.trim_start_matches(',').trim_end_matches(':'))
-                        .expect("keys are JSON strings");
-                props.insert(name, json!({"type": "number"}));
-            }
-            out.push((
-                s.topic.clone(),
-                format!("exocosim.Signals{}", s.topic.replace('/', ".")),
-                json!({"title": "exocosim.Signals", "type": "object", "properties": props}),
+            out.push(ros2(
+                &s.topic,
+                &s.schema_name,
+                cdr::schema_text(
+                    &s.definition,
+                    &[("builtin_interfaces/Time", cdr::TIME_DEFINITION)],
+                ),
             ));
         }
         out
@@ -685,97 +772,99 @@ impl View {
             .fold(Transform::IDENTITY, |t, p| t.then(&p.transform(row)))
     }
 
-    /// Writes this row's messages as `(channel index in [`View::channels`] order, JSON)`.
-    pub fn messages(&mut self, row: &[f64], buf: &mut String, mut emit: impl FnMut(usize, &str)) {
+    /// Writes this row's messages as `(channel index in [`View::channels`] order, bytes)`;
+    /// the frames only when due (`frame_period`), the scene every `scene_period`.
+    pub fn messages(&mut self, row: &[f64], mut emit: impl FnMut(usize, &[u8])) {
         let time = row[0];
+        let ns = (time * 1e9).round().max(0.0) as u64;
         let mut ch = 0;
-        let stamp = stamp_json(time);
+        let stamp = stamp_json(ns);
         if !self.frames.is_empty() {
-            buf.clear();
-            buf.push_str("{\"transforms\":[");
-            for (i, f) in self.frames.iter().enumerate() {
-                let t = self.local(f, row);
-                if i > 0 {
-                    buf.push(',');
+            if ns >= self.next_frames_ns {
+                self.next_frames_ns = (ns / self.frame_period_ns + 1) * self.frame_period_ns;
+                let buf = &mut self.json;
+                buf.clear();
+                buf.push_str("{\"transforms\":[");
+                for (i, f) in self.frames.iter().enumerate() {
+                    let t = f
+                        .parts
+                        .iter()
+                        .fold(Transform::IDENTITY, |t, p| t.then(&p.transform(row)));
+                    if i > 0 {
+                        buf.push(',');
+                    }
+                    let _ = write!(
+                        buf,
+                        "{{\"timestamp\":{stamp},\"parent_frame_id\":{},\"child_frame_id\":{},\"translation\":",
+                        json_str(&f.parent),
+                        json_str(&f.name)
+                    );
+                    write_vec(buf, &["x", "y", "z"], &t.translation);
+                    buf.push_str(",\"rotation\":");
+                    write_vec(buf, &["x", "y", "z", "w"], &t.rotation);
+                    buf.push('}');
                 }
-                let _ = write!(
-                    buf,
-                    "{{\"timestamp\":{stamp},\"parent_frame_id\":{},\"child_frame_id\":{},\"translation\":",
-                    json_str(&f.parent),
-                    json_str(&f.name)
-                );
-                write_vec(buf, &["x", "y", "z"], &t.translation);
-                buf.push_str(",\"rotation\":");
-                write_vec(buf, &["x", "y", "z", "w"], &t.rotation);
-                buf.push('}');
+                buf.push_str("]}");
+                emit(ch, buf.as_bytes());
             }
-            buf.push_str("]}");
-            emit(ch, buf);
             ch += 1;
         }
-        if !self.scene_entities.is_empty() {
+        if !self.scene_parts.is_empty() {
             if time >= self.next_scene {
                 self.next_scene = if self.next_scene == f64::NEG_INFINITY {
                     time + self.scene_period
                 } else {
                     self.next_scene + self.scene_period
                 };
-                let stamp: Json = serde_json::from_str(&stamp).expect("stamp is JSON");
-                let entities: Vec<Json> = self
-                    .scene_entities
-                    .iter()
-                    .map(|e| {
-                        let mut e = e.clone();
-                        e["timestamp"] = stamp.clone();
-                        e
-                    })
-                    .collect();
+                let buf = &mut self.json;
                 buf.clear();
-                buf.push_str(&json!({"deletions": [], "entities": entities}).to_string());
-                emit(ch, buf);
-            }
-            ch += 1;
-        }
-        for j in &self.joint_states {
-            buf.clear();
-            let _ = write!(buf, "{{\"timestamp\":{stamp},\"name\":[");
-            for (i, n) in j.names.iter().enumerate() {
-                if i > 0 {
-                    buf.push(',');
+                buf.push_str(&self.scene_parts[0]);
+                for part in &self.scene_parts[1..] {
+                    buf.push_str(&stamp);
+                    buf.push_str(part);
                 }
-                buf.push_str(&json_str(n));
+                emit(ch, buf.as_bytes());
             }
-            buf.push_str("],\"position\":");
-            write_list(buf, j.position.iter().map(|&c| Some(c)), row);
-            buf.push_str(",\"velocity\":");
-            write_list(buf, j.velocity.iter().copied(), row);
-            buf.push_str(",\"effort\":");
-            write_list(buf, j.effort.iter().copied(), row);
-            buf.push('}');
-            emit(ch, buf);
             ch += 1;
         }
-        for s in &self.signals {
-            buf.clear();
-            let _ = write!(buf, "{{\"timestamp\":{stamp}");
-            for (key, c) in &s.fields {
-                buf.push_str(key);
-                super::write_json_number(buf, row[*c]);
-            }
-            buf.push('}');
-            emit(ch, buf);
+        for j in &mut self.joint_states {
+            emit(ch, j.message.fill(row));
+            ch += 1;
+        }
+        for s in &mut self.signals {
+            emit(ch, s.message.fill(row));
             ch += 1;
         }
     }
+}
+
+/// The `foxglove.SceneUpdate` JSON of `entities` cut where each entity's timestamp goes:
+/// `parts[0]`, stamp, `parts[1]`, stamp, … (empty when there are no entities).
+fn scene_parts(entities: &[Json]) -> Vec<String> {
+    if entities.is_empty() {
+        return Vec::new();
+    }
+    // A marker no serialized number or name can contain, replaced by the cut.
+    const MARK: &str = "\u{1}stamp\u{1}";
+    let entities: Vec<Json> = entities
+        .iter()
+        .map(|e| {
+            let mut e = e.clone();
+            e["timestamp"] = Json::String(MARK.into());
+            e
+        })
+        .collect();
+    let text = json!({"deletions": [], "entities": entities}).to_string();
+    let quoted = serde_json::to_string(MARK).expect("strings serialize");
+    text.split(quoted.as_str()).map(str::to_owned).collect()
 }
 
 fn json_str(s: &str) -> String {
     serde_json::to_string(s).expect("strings serialize")
 }
 
-/// `{"sec":…,"nsec":…}` of a simulation time (negative times clamp to zero).
-fn stamp_json(time: f64) -> String {
-    let ns = (time * 1e9).round().max(0.0) as u64;
+/// `{"sec":…,"nsec":…}` of a log time in ns.
+fn stamp_json(ns: u64) -> String {
     format!(
         "{{\"sec\":{},\"nsec\":{}}}",
         ns / 1_000_000_000,
@@ -793,22 +882,6 @@ fn write_vec(buf: &mut String, keys: &[&str], v: &[f64]) {
         super::write_json_number(buf, *x);
     }
     buf.push('}');
-}
-
-/// A JSON list of the row's values; `null` where a joint has no variable for it (no
-/// velocity or effort mapped), which Foxglove's plots skip.
-fn write_list(buf: &mut String, cols: impl Iterator<Item = Option<usize>>, row: &[f64]) {
-    buf.push('[');
-    for (i, c) in cols.enumerate() {
-        if i > 0 {
-            buf.push(',');
-        }
-        match c {
-            Some(c) => super::write_json_number(buf, row[c]),
-            None => buf.push_str("null"),
-        }
-    }
-    buf.push(']');
 }
 
 fn time_schema(description: &str) -> Json {
@@ -945,24 +1018,6 @@ pub fn scene_update_schema() -> Json {
                     "models": any_array("Model primitives"),
                 },
             }), "Scene entities to add or replace"),
-        },
-    })
-}
-
-/// Joint states (after ROS `sensor_msgs/JointState`): parallel lists per joint.
-pub fn joint_states_schema() -> Json {
-    let list =
-        |d: &str| json!({"type": "array", "items": {"type": ["number", "null"]}, "description": d});
-    json!({
-        "title": "exocosim.JointStates",
-        "description": "Joint positions [rad], velocities [rad/s] and efforts [N·m], one entry per joint",
-        "type": "object",
-        "properties": {
-            "timestamp": time_schema("Simulation time"),
-            "name": {"type": "array", "items": {"type": "string"}, "description": "Joint names"},
-            "position": list("Joint angles [rad]"),
-            "velocity": list("Joint speeds [rad/s] (null where not mapped)"),
-            "effort": list("Joint torques [N·m] (null where not mapped)"),
         },
     })
 }

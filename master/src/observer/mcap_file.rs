@@ -1,6 +1,7 @@
-//! MCAP results: zstd-compressed chunks, closed at least once a second, so that a file cut
-//! short by a kill loses at most its last chunk; [`recover`] rewrites such a file with
-//! its summary and footer.
+//! MCAP results: typed (ROS 2 / CDR) messages in zstd-compressed chunks, closed at least
+//! once a second, so that a file cut short by a kill loses at most its last chunk;
+//! [`recover`] rewrites such a file with its summary and footer. The chunks and the
+//! summary are written by [`super::mcap_chunks`]; `recover` uses the `mcap` crate.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -8,10 +9,11 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use super::cdr::{self, Template};
 use super::foxglove::{View, ViewSpec};
+use super::mcap_chunks::ChunkWriter;
 use super::pipe::{RowPipe, RowSink, write_err};
-use super::{FLUSH_INTERVAL, Layout, LoggedVariable, Observer, ObserverError, write_json_number};
-use crate::model_description::ValueKind;
+use super::{FLUSH_INTERVAL, Layout, LoggedVariable, Observer, ObserverError};
 
 /// Uncompressed bytes after which a chunk is closed (and written).
 ///
@@ -22,7 +24,7 @@ pub const CHUNK_SIZE: usize = 1 << 20;
 /// How chunks are compressed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum McapCompression {
-    /// zstd at level 1: about as fast as lz4 on these rows and markedly smaller.
+    /// zstd at its first fast level (-1): as fast as lz4 on these rows and 9 % smaller.
     #[default]
     Zstd,
     Lz4,
@@ -31,14 +33,21 @@ pub enum McapCompression {
 
 struct Channel {
     id: u16,
-    /// `(row column, kind, ",\"name\":")`.
-    fields: Vec<(usize, ValueKind, String)>,
+    message: Template,
     sequence: u32,
 }
 
-/// MCAP results: one channel per component (topic = component name), JSON messages
-/// `{"time": t, "<var>": value, …}` with a `jsonschema` schema, log time = simulation time
-/// in ns; optionally a Foxglove [`View`] (frames, scene, joint states, signals).
+/// MCAP results: one channel per component (topic = component name) carrying a typed
+/// message per row, log time = simulation time in ns; optionally a Foxglove [`View`]
+/// (frames, scene, joint states, signals).
+///
+/// A component's message is a ROS 2 message in CDR (`ros2msg` schema
+/// `exocosim_msgs/msg/<Component>`, message encoding `cdr`): `float64 time`, then one field
+/// per recorded variable in recording order (`float64` for reals, `int64` for integers and
+/// enumerations, `bool` for booleans). Field names are the variable names made valid ROS 2
+/// names (lower case, `_` for other characters, unique); the channel's metadata entry
+/// `variables` lists the original names in field order as a JSON array, so a reader can
+/// map each field back to its `component.variable` CSV column.
 ///
 /// Messages are formatted and compressed on a writer thread. A chunk is closed when it
 /// holds [`CHUNK_SIZE`] bytes or at the flush interval, whichever comes first, and is
@@ -89,111 +98,40 @@ struct ViewChannels {
 }
 
 struct McapSink {
-    /// `None` once finished.
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    writer: ChunkWriter<File>,
     channels: Vec<Channel>,
     view: Option<ViewChannels>,
-    buf: String,
-    view_buf: String,
-    chunk_bytes: usize,
-}
-
-fn io_err(e: impl ToString) -> std::io::Error {
-    std::io::Error::other(e.to_string())
-}
-
-impl McapSink {
-    fn writer(&mut self) -> std::io::Result<&mut mcap::Writer<BufWriter<File>>> {
-        self.writer
-            .as_mut()
-            .ok_or_else(|| io_err("the MCAP file is already finished"))
-    }
-
-    fn close_chunk(&mut self) -> std::io::Result<()> {
-        // Finishes the open chunk (written whole: seeking is off) and flushes the file.
-        self.writer()?.flush().map_err(io_err)?;
-        self.chunk_bytes = 0;
-        Ok(())
-    }
 }
 
 impl RowSink for McapSink {
     fn write_rows(&mut self, rows: &[f64], width: usize) -> std::io::Result<()> {
-        let writer = self
-            .writer
-            .as_mut()
-            .ok_or_else(|| io_err("the MCAP file is already finished"))?;
+        let writer = &mut self.writer;
         for row in rows.chunks_exact(width) {
-            let time = row[0];
-            let log_time = (time * 1e9).round().max(0.0) as u64;
+            let log_time = (row[0] * 1e9).round().max(0.0) as u64;
             for ch in &mut self.channels {
-                self.buf.clear();
-                self.buf.push_str("{\"time\":");
-                write_json_number(&mut self.buf, time);
-                for (col, kind, key) in &ch.fields {
-                    self.buf.push_str(key);
-                    let v = row[*col];
-                    match kind {
-                        ValueKind::Boolean => {
-                            self.buf.push_str(if v != 0.0 { "true" } else { "false" })
-                        }
-                        ValueKind::Real => write_json_number(&mut self.buf, v),
-                        _ => self.buf.push_str(itoa::Buffer::new().format(v as i64)),
-                    }
-                }
-                self.buf.push('}');
                 ch.sequence = ch.sequence.wrapping_add(1);
-                let header = mcap::records::MessageHeader {
-                    channel_id: ch.id,
-                    sequence: ch.sequence,
-                    log_time,
-                    publish_time: log_time,
-                };
-                writer
-                    .write_to_known_channel(&header, self.buf.as_bytes())
-                    .map_err(io_err)?;
-                self.chunk_bytes += self.buf.len() + 31;
+                writer.message(ch.id, ch.sequence, log_time, ch.message.fill(row));
             }
             if let Some(v) = &mut self.view {
-                let mut failed = None;
-                let chunk_bytes = &mut self.chunk_bytes;
                 let (ids, sequences) = (&v.ids, &mut v.sequences);
-                v.view.messages(row, &mut self.view_buf, |i, json| {
+                v.view.messages(row, |i, data| {
                     sequences[i] = sequences[i].wrapping_add(1);
-                    let header = mcap::records::MessageHeader {
-                        channel_id: ids[i],
-                        sequence: sequences[i],
-                        log_time,
-                        publish_time: log_time,
-                    };
-                    if let Err(e) = writer.write_to_known_channel(&header, json.as_bytes()) {
-                        failed.get_or_insert(e);
-                    }
-                    *chunk_bytes += json.len() + 31;
+                    writer.message(ids[i], sequences[i], log_time, data);
                 });
-                if let Some(e) = failed {
-                    return Err(io_err(e));
-                }
             }
-            if self.chunk_bytes >= CHUNK_SIZE {
-                writer.flush().map_err(io_err)?;
-                self.chunk_bytes = 0;
+            if writer.chunk_bytes() >= CHUNK_SIZE {
+                writer.close_chunk()?;
             }
         }
         Ok(())
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.close_chunk()
+        self.writer.close_chunk()
     }
 
     fn finish(&mut self) -> std::io::Result<()> {
-        if let Some(mut w) = self.writer.take() {
-            w.finish().map_err(io_err)?;
-            let mut file = w.into_inner();
-            file.flush()?;
-        }
-        Ok(())
+        self.writer.finish()
     }
 }
 
@@ -208,6 +146,26 @@ fn component_fields(layout: &Layout, component: usize) -> Vec<(usize, &LoggedVar
         .collect()
 }
 
+/// A component's `ros2msg` definition and its message layout: `float64 time`, then one
+/// field per variable.
+fn component_message(component: &str, vars: &[(usize, &LoggedVariable)]) -> (String, Template) {
+    let mut definition = format!(
+        "# The recorded variables of component {component:?}, one message per output row;\n\
+         # the channel metadata 'variables' lists their FMU names in field order.\n\
+         float64 time\n"
+    );
+    let mut builder = cdr::Builder::new();
+    builder.value(cdr::Value::Real(0));
+    let mut taken = vec!["time".to_owned()];
+    for (col, v) in vars {
+        let (value, ty) = cdr::Value::for_kind(v.kind, *col);
+        let field = cdr::unique(cdr::field_name(&v.name), &mut taken, "_");
+        definition.push_str(&format!("{ty} {field}\n"));
+        builder.value(value);
+    }
+    (definition, builder.finish())
+}
+
 impl Observer for McapObserver {
     fn start(&mut self, layout: &Layout) -> Result<(), ObserverError> {
         let view = self
@@ -217,60 +175,41 @@ impl Observer for McapObserver {
             .transpose()
             .map_err(|e| write_err(&self.path, format!("Foxglove view: {e}")))?;
         let file = File::create(&self.path).map_err(|e| write_err(&self.path, e))?;
-        let compression = match self.compression {
-            McapCompression::Zstd => Some(mcap::Compression::Zstd),
-            McapCompression::Lz4 => Some(mcap::Compression::Lz4),
-            McapCompression::None => None,
-        };
-        let options = mcap::WriteOptions::new()
-            .compression(compression)
-            .compression_level(1)
-            // Compress on this writer thread only: the machine's other cores run FMUs.
-            .compression_threads(0)
-            // Chunks are closed here (by size and by time), never by the writer on its own.
-            .chunk_size(None)
-            .use_chunks(true)
-            .disable_seeking(true)
-            .library(format!("exocosim {}", env!("CARGO_PKG_VERSION")));
-        let mut w = options
-            .create(BufWriter::with_capacity(256 * 1024, file))
-            .map_err(|e| write_err(&self.path, e))?;
+        // Unbuffered: the writer hands over whole chunks (and, at the start, the header,
+        // schemas and channels, written at once so that a run killed before its first
+        // flush still leaves a file that says what it would have held).
+        let mut w = ChunkWriter::new(
+            file,
+            self.compression,
+            format!("exocosim {}", env!("CARGO_PKG_VERSION")),
+        )
+        .map_err(|e| write_err(&self.path, e))?;
         let mut channels = Vec::new();
+        let mut message_names = Vec::new();
         for (ci, comp) in layout.components.iter().enumerate() {
             let vars = component_fields(layout, ci);
             if vars.is_empty() {
                 continue;
             }
-            let mut props = serde_json::Map::new();
-            props.insert("time".into(), serde_json::json!({"type": "number"}));
-            for (_, v) in &vars {
-                let t = match v.kind {
-                    ValueKind::Real => "number",
-                    ValueKind::Boolean => "boolean",
-                    _ => "integer",
-                };
-                props.insert(v.name.clone(), serde_json::json!({ "type": t }));
-            }
-            let schema = serde_json::json!({
-                "type": "object",
-                "title": comp,
-                "properties": props,
-            });
+            let (definition, message) = component_message(comp, &vars);
+            let name = format!(
+                "exocosim_msgs/msg/{}",
+                cdr::unique(cdr::message_name(comp), &mut message_names, "")
+            );
             let schema_id = w
-                .add_schema(comp, "jsonschema", schema.to_string().as_bytes())
+                .add_schema(&name, "ros2msg", definition.as_bytes())
                 .map_err(|e| write_err(&self.path, e))?;
+            let names: Vec<&str> = vars.iter().map(|(_, v)| v.name.as_str()).collect();
+            let metadata = BTreeMap::from([(
+                "variables".to_owned(),
+                serde_json::to_string(&names).expect("strings serialize"),
+            )]);
             let id = w
-                .add_channel(schema_id, comp, "json", &BTreeMap::new())
+                .add_channel(schema_id, comp, "cdr", &metadata)
                 .map_err(|e| write_err(&self.path, e))?;
             channels.push(Channel {
                 id,
-                fields: vars
-                    .iter()
-                    .map(|(col, v)| {
-                        let key = serde_json::to_string(&v.name).expect("strings serialize");
-                        (*col, v.kind, format!(",{key}:"))
-                    })
-                    .collect(),
+                message,
                 sequence: 0,
             });
         }
@@ -278,12 +217,12 @@ impl Observer for McapObserver {
             None => None,
             Some(view) => {
                 let mut ids = Vec::new();
-                for (topic, name, schema) in view.channels() {
+                for ch in view.channels() {
                     let schema_id = w
-                        .add_schema(&name, "jsonschema", schema.to_string().as_bytes())
+                        .add_schema(&ch.schema_name, ch.schema_encoding, &ch.schema)
                         .map_err(|e| write_err(&self.path, e))?;
                     ids.push(
-                        w.add_channel(schema_id, &topic, "json", &BTreeMap::new())
+                        w.add_channel(schema_id, &ch.topic, ch.message_encoding, &BTreeMap::new())
                             .map_err(|e| write_err(&self.path, e))?,
                     );
                 }
@@ -295,16 +234,10 @@ impl Observer for McapObserver {
                 })
             }
         };
-        // Schemas and channels go out at once in a chunk of their own, so a run killed
-        // before its first flush still leaves a file that says what it would have held.
-        w.flush().map_err(|e| write_err(&self.path, e))?;
         let sink = McapSink {
-            writer: Some(w),
+            writer: w,
             channels,
             view,
-            buf: String::new(),
-            view_buf: String::new(),
-            chunk_bytes: 0,
         };
         let slots = layout.variables.iter().map(|v| v.slot).collect();
         self.pipe = Some(RowPipe::start(

@@ -1,6 +1,6 @@
 //! Observers record the exchanged values at output intervals: CSV (fmpy-compatible), MCAP
-//! (one JSON channel per component, zstd-compressed chunks, optionally a Foxglove 3-D view)
-//! and an in-memory recorder for tests.
+//! (one typed ROS 2 / CDR channel per component, zstd-compressed chunks, optionally a
+//! Foxglove 3-D view) and an in-memory recorder for tests.
 //!
 //! Observers are called only at output intervals, never inside the stepping loop, and get
 //! the master's flat value store plus a [`Layout`] saying which slot is which variable, so
@@ -14,16 +14,18 @@
 //! results beside their targets and renames them on success, so a failed run never
 //! destroys an earlier result.
 
+mod cdr;
 mod csv_file;
 pub mod files;
 pub mod foxglove;
+mod mcap_chunks;
 mod mcap_file;
 mod pipe;
 
 pub use self::csv_file::{CSV_BATCH_ROWS, CsvObserver};
 pub use self::mcap_file::{CHUNK_SIZE, McapCompression, McapObserver, RecoverReport, recover};
 pub use files::{KeptPartial, Overwrite, ResultFiles, partial_path};
-pub use foxglove::{View, ViewSpec};
+pub use foxglove::{View, ViewChannel, ViewSpec};
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -85,30 +87,29 @@ pub fn for_path(path: &Path) -> Result<Box<dyn Observer>, ObserverError> {
     }
 }
 
-fn write_value(buf: &mut String, kind: ValueKind, v: f64) {
-    match kind {
-        ValueKind::Real => {
-            if v.is_finite() {
-                // Shortest round-trip form with exponents for very large or small
-                // magnitudes; ryu does it several times faster than `{:?}`, and result
-                // formatting is most of the master's per-row cost.
-                buf.push_str(ryu::Buffer::new().format_finite(v));
-            } else if v.is_nan() {
-                buf.push_str("nan");
-            } else if v > 0.0 {
-                buf.push_str("inf");
-            } else {
-                buf.push_str("-inf");
-            }
-        }
-        _ => buf.push_str(itoa::Buffer::new().format(v as i64)),
-    }
+/// Writes `v` as CSV text at the start of `out` (at least 24 bytes) and returns its length:
+/// reals in their shortest round-trip form (`0.001`, `-2.5e-7`, `1.5e20`), `nan`/`inf`/
+/// `-inf` for non-finite ones, integers and booleans as integers.
+fn format_value(out: &mut [u8], kind: ValueKind, v: f64) -> usize {
+    let mut real = zmij::Buffer::new();
+    let mut int = itoa::Buffer::new();
+    let text: &str = match kind {
+        // zmij: shortest round-trip digits (like ryu, and the same text) at a fraction
+        // of ryu's cost; number formatting is most of what a CSV row costs.
+        ValueKind::Real if v.is_finite() => real.format_finite(v),
+        ValueKind::Real if v.is_nan() => "nan",
+        ValueKind::Real if v > 0.0 => "inf",
+        ValueKind::Real => "-inf",
+        _ => int.format(v as i64),
+    };
+    out[..text.len()].copy_from_slice(text.as_bytes());
+    text.len()
 }
 
 /// JSON has no NaN or infinity; those become `null`.
 fn write_json_number(buf: &mut String, v: f64) {
     if v.is_finite() {
-        buf.push_str(ryu::Buffer::new().format_finite(v));
+        buf.push_str(zmij::Buffer::new().format_finite(v));
     } else {
         buf.push_str("null");
     }

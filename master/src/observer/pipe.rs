@@ -14,8 +14,14 @@ use std::time::{Duration, Instant};
 
 use super::ObserverError;
 
-/// Rows handed to the writer in one message.
+/// At most this many rows are handed to the writer in one message.
 pub const BATCH_ROWS: usize = 4096;
+
+/// Values (f64) per batch: 512 KiB, so a batch is still in the cache when the writer
+/// formats it. With 4096 rows of the 3-dof loop's 182 values (6 MB a batch) the batches
+/// missed the cache, their fresh pages cost system time, and a short run's rows waited
+/// for the end to be written.
+const BATCH_VALUES: usize = 64 * 1024;
 
 /// What a writer thread does with the rows: `[time, v1, v2, …]` per row, row-major.
 pub(crate) trait RowSink: Send + 'static {
@@ -43,7 +49,8 @@ struct Worker {
 pub(crate) struct RowPipe {
     path: PathBuf,
     slots: Vec<usize>,
-    width: usize,
+    /// Values per batch (whole rows).
+    batch_len: usize,
     batch: Vec<f64>,
     rows_since_check: u32,
     last_flush: Instant,
@@ -63,6 +70,7 @@ impl RowPipe {
         mut sink: impl RowSink,
     ) -> Result<RowPipe, ObserverError> {
         let width = 1 + slots.len();
+        let batch_len = (BATCH_VALUES / width).clamp(16, BATCH_ROWS) * width;
         let (tx, rx) = sync_channel::<Message>(4);
         let (recycle_tx, recycled) = sync_channel::<Vec<f64>>(4);
         let handle = std::thread::Builder::new()
@@ -87,8 +95,8 @@ impl RowPipe {
         Ok(RowPipe {
             path: path.to_owned(),
             slots,
-            width,
-            batch: Vec::with_capacity(BATCH_ROWS * width),
+            batch_len,
+            batch: Vec::with_capacity(batch_len),
             rows_since_check: 0,
             last_flush: Instant::now(),
             flush_interval,
@@ -107,7 +115,7 @@ impl RowPipe {
         }
         self.batch.push(time);
         self.batch.extend(self.slots.iter().map(|&s| values[s]));
-        if self.batch.len() >= BATCH_ROWS * self.width {
+        if self.batch.len() >= self.batch_len {
             self.send_batch()?;
         }
         // Reading the clock every row would cost as much as the copy; every 64 rows is

@@ -52,6 +52,17 @@ fn specs() -> Vec<Spec> {
             "canGetAndSetFMUstate=\"true\"",
         )),
     });
+    // Counter whose ExitInitializationMode returns Error (and whose Terminate logs an error
+    // if it is called in that Error state): the master must not terminate it.
+    for version in [FMI2, FMI3] {
+        out.push(Spec {
+            version,
+            model: "Counter",
+            fmu_name: "CounterFailsInit",
+            defines: &["EXO_FAIL_EXIT_INIT"],
+            xml_replace: None,
+        });
+    }
     // FMI 3.0 Counter declaring canBeInstantiatedOnlyOncePerProcess.
     out.push(Spec {
         version: FMI3,

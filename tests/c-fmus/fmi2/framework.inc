@@ -37,6 +37,7 @@ typedef struct {
     const fmi2CallbackFunctions *cb; /* kept: the importer must keep it alive */
     int logging;
     int in_init;
+    int in_error; /* a call returned fmi2Error (EXO_FAIL_EXIT_INIT) */
     ExoData d;
 } ModelInstance;
 
@@ -131,16 +132,29 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     m->in_init = 0;
     model_calculate(m);
     model_exit_init(m);
+#ifdef EXO_FAIL_EXIT_INIT
+    /* Built with EXO_FAIL_EXIT_INIT: fails here as an FMU refusing its parameters does. */
+    m->in_error = 1;
+    EXO_LOG(m, fmi2Error, "logStatusError", "fmi2ExitInitializationMode: refused (test build)");
+    return fmi2Error;
+#else
     return fmi2OK;
+#endif
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    (void)c;
+    ModelInstance *m = (ModelInstance *)c;
+    if (m->in_error) {
+        /* FMI 2.0: after fmi2Error only getters, FMU-state calls, Reset and FreeInstance. */
+        EXO_LOG(m, fmi2Error, "logStatusError", "fmi2Terminate called in the Error state");
+        return fmi2Error;
+    }
     return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     ModelInstance *m = (ModelInstance *)c;
+    m->in_error = 0;
     memset(&m->d, 0, sizeof m->d);
     model_start(m);
     return fmi2OK;

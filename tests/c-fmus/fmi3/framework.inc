@@ -43,6 +43,7 @@ typedef struct {
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
     bool logging;
+    bool in_error; /* a call returned fmi3Error (EXO_FAIL_EXIT_INIT) */
     ExoData d;
 } ModelInstance;
 
@@ -236,16 +237,29 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     ModelInstance *m = (ModelInstance *)instance;
     model_calculate(m);
     model_exit_init(m);
+#ifdef EXO_FAIL_EXIT_INIT
+    /* Built with EXO_FAIL_EXIT_INIT: fails here as an FMU refusing its parameters does. */
+    m->in_error = true;
+    exo_log(m, fmi3Error, "logStatusError", "fmi3ExitInitializationMode: refused (test build)");
+    return fmi3Error;
+#else
     return fmi3OK;
+#endif
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
-    (void)instance;
+    ModelInstance *m = (ModelInstance *)instance;
+    if (m->in_error) {
+        /* FMI 3.0: after fmi3Error only getters, FMU-state calls, Reset and FreeInstance. */
+        exo_log(m, fmi3Error, "logStatusError", "fmi3Terminate called in the Error state");
+        return fmi3Error;
+    }
     return fmi3OK;
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
     ModelInstance *m = (ModelInstance *)instance;
+    m->in_error = false;
     memset(&m->d, 0, sizeof m->d);
     model_start(m);
     return fmi3OK;

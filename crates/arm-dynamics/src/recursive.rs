@@ -1,0 +1,465 @@
+//! The rigid-body algorithms in the joints' own frames, for a chain of `N` revolute joints
+//! with a fixed DH/mDH geometry.
+//!
+//! Frame `F_i` is joint `i`'s frame *after* its rotation: its z axis is the joint axis and
+//! body `i` is fixed in it. Between consecutive frames there is one constant transform and
+//! one rotation about z,
+//!
+//! ```text
+//! F_i = F_{i−1} · T_i · Rz(θ0_i + q_i)        (F_0 = the chain's base)
+//! ```
+//!
+//! where `T_i` merges the previous row's trailing part, fixed rows and (for joint 1) the
+//! base transform. Each body's centre of mass and inertia are constant in its `F_i`, so
+//! unlike base-frame formulations nothing is re-rotated per call except through the one
+//! `Rz` per joint: an evaluation costs one sine/cosine pair per joint, a forward and a
+//! backward pass of 3-vectors (recursive Newton–Euler for the bias torques C(q, q̇)q̇ + g(q)),
+//! the composite-rigid-body pass for M(q) and an LDLᵀ solve of the N×N system. Everything
+//! lives on the stack in `[_; N]` arrays.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// One joint of the chain with the body it moves, all in the joint's frames.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct LocalJoint {
+    /// Rotation of `T_i`: axes of the joint's frame before its rotation, in `F_{i−1}`.
+    pub r: Matrix3<f64>,
+    /// Translation of `T_i`: origin of `F_i` (a point on the joint axis) in `F_{i−1}`.
+    pub p: Vector3<f64>,
+    /// Joint offset θ0 (the DH θ of the row).
+    pub theta0: f64,
+    /// Body mass \[kg\].
+    pub mass: f64,
+    /// First moment m·c of the body about the origin of `F_i` [kg·m].
+    pub h: Vector3<f64>,
+    /// Inertia about the origin of `F_i`, `F_i` axes [kg·m²].
+    pub inertia_o: Matrix3<f64>,
+}
+
+/// Rz(θ)ᵀ·u.
+#[inline(always)]
+fn rz_t(c: f64, s: f64, u: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(c * u.x + s * u.y, c * u.y - s * u.x, u.z)
+}
+
+/// Cosine and sine of each joint's θ0 + q.
+#[inline(always)]
+pub(crate) fn joint_trig<const N: usize>(joints: &[LocalJoint], q: &[f64]) -> [(f64, f64); N] {
+    let mut cs = [(1.0, 0.0); N];
+    for i in 0..N {
+        let (s, c) = (joints[i].theta0 + q[i]).sin_cos();
+        cs[i] = (c, s);
+    }
+    cs
+}
+
+/// Cosine and sine of θ + δ from those of θ (angle addition), for the RK4 stages, whose
+/// angles differ from the substep's start by δ = a fraction of dt·q̇ (well under 0.05 rad):
+/// sin δ and cos δ then come from their Taylor series to δ⁷ and δ⁸, exact to rounding
+/// (the next terms are below 1e-17), and a larger δ falls back to `sin_cos`.
+#[inline(always)]
+pub(crate) fn shifted_trig<const N: usize>(
+    cs: &[(f64, f64); N],
+    delta: &[f64; N],
+) -> [(f64, f64); N] {
+    let mut out = *cs;
+    for i in 0..N {
+        let d = delta[i];
+        let (sd, cd) = if d.abs() < 0.05 {
+            let d2 = d * d;
+            let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+            let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+            (sd, cd)
+        } else {
+            d.sin_cos()
+        };
+        let (c, s) = cs[i];
+        out[i] = (c * cd - s * sd, s * cd + c * sd);
+    }
+    out
+}
+
+/// Each joint's rotation Q_i = r_i·Rz(θ_i): the axes of `F_i` in `F_{i−1}`. Built once per
+/// evaluation, so every transfer between neighbouring frames is one 3×3 product.
+#[inline(always)]
+pub(crate) fn rotations<const N: usize>(
+    joints: &[LocalJoint],
+    cs: &[(f64, f64); N],
+) -> [Matrix3<f64>; N] {
+    let mut out = [Matrix3::zeros(); N];
+    for i in 0..N {
+        let r = &joints[i].r;
+        let (c, s) = cs[i];
+        let (r0, r1) = (r.column(0), r.column(1));
+        out[i] = Matrix3::from_columns(&[r0 * c + r1 * s, r1 * c - r0 * s, r.column(2).into()]);
+    }
+    out
+}
+
+/// Inverse dynamics τ = M(q)q̈ + C(q, q̇)q̇ + g(q) by recursive Newton–Euler; `gravity` in
+/// the base frame enters as a base acceleration −g (zero gravity gives C(q, q̇)q̇ + M q̈).
+#[inline(always)]
+pub(crate) fn rnea<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+    qd: &[f64],
+    qdd: &[f64],
+    gravity: &Vector3<f64>,
+) -> [f64; N] {
+    let zero = Vector3::zeros();
+    let mut w = [zero; N];
+    let mut wd = [zero; N];
+    let mut a = [zero; N];
+    // The base does not turn: joint 1's body turns about its own z axis only, and its
+    // origin accelerates by −g.
+    w[0] = Vector3::new(0.0, 0.0, qd[0]);
+    wd[0] = Vector3::new(0.0, 0.0, qdd[0]);
+    a[0] = rot[0].tr_mul(&-gravity);
+    for i in 1..N {
+        let j = &joints[i];
+        let (w_p, wd_p) = (w[i - 1], wd[i - 1]);
+        // Acceleration of this joint's origin, then everything in this joint's frame.
+        let a_at_origin = a[i - 1] + wd_p.cross(&j.p) + w_p.cross(&w_p.cross(&j.p));
+        let wl = rot[i].tr_mul(&w_p);
+        let wdl = rot[i].tr_mul(&wd_p);
+        w[i] = Vector3::new(wl.x, wl.y, wl.z + qd[i]);
+        // α_i = α_{i−1} + z·q̈ + ω_{i−1} × z·q̇  (ω × z = (ω_y, −ω_x, 0)).
+        wd[i] = Vector3::new(wdl.x + wl.y * qd[i], wdl.y - wl.x * qd[i], wdl.z + qdd[i]);
+        a[i] = rot[i].tr_mul(&a_at_origin);
+    }
+    // Backward: force and moment about each joint's origin that the joint transmits.
+    let mut tau = [0.0; N];
+    let (mut f_c, mut n_c) = (zero, zero);
+    for i in (0..N).rev() {
+        let j = &joints[i];
+        let io_w = j.inertia_o * w[i];
+        let mut f = a[i] * j.mass + wd[i].cross(&j.h) + w[i].cross(&w[i].cross(&j.h));
+        let mut n = j.inertia_o * wd[i] + w[i].cross(&io_w) + j.h.cross(&a[i]);
+        if i + 1 < N {
+            let f_child = rot[i + 1] * f_c;
+            f += f_child;
+            n += rot[i + 1] * n_c + joints[i + 1].p.cross(&f_child);
+        }
+        tau[i] = n.z;
+        f_c = f;
+        n_c = n;
+    }
+    tau
+}
+
+/// Composite body of joints `i..N` in `F_i`: mass, first moment and inertia about the
+/// origin.
+#[derive(Clone, Copy)]
+pub(crate) struct Composite {
+    pub mass: f64,
+    pub h: Vector3<f64>,
+    pub inertia_o: Matrix3<f64>,
+}
+
+/// Q·I·Qᵀ of a symmetric tensor (six distinct entries).
+#[inline(always)]
+fn sandwich(q: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = q * i;
+    let e =
+        |r: usize, c: usize| a[(r, 0)] * q[(c, 0)] + a[(r, 1)] * q[(c, 1)] + a[(r, 2)] * q[(c, 2)];
+    let (xx, yy, zz, xy, xz, yz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// The composite bodies, tip to base (composite-rigid-body algorithm).
+#[inline(always)]
+pub(crate) fn composites<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+) -> [Composite; N] {
+    let mut out = [Composite {
+        mass: 0.0,
+        h: Vector3::zeros(),
+        inertia_o: Matrix3::zeros(),
+    }; N];
+    for i in (0..N).rev() {
+        let j = &joints[i];
+        let mut c = Composite {
+            mass: j.mass,
+            h: j.h,
+            inertia_o: j.inertia_o,
+        };
+        if i + 1 < N {
+            let child = &out[i + 1];
+            let qr = &rot[i + 1];
+            let h = qr * child.h;
+            let p = joints[i + 1].p;
+            let m = child.mass;
+            // Child's inertia about its origin, rotated, then moved to this origin:
+            // + m(|p|²1 − ppᵀ) + 2(p·h)1 − phᵀ − hpᵀ.
+            let d = m * p.norm_squared() + 2.0 * p.dot(&h);
+            let s = |r: usize, k: usize| -(m * p[r] * p[k] + p[r] * h[k] + h[r] * p[k]);
+            let (sxy, sxz, syz) = (s(0, 1), s(0, 2), s(1, 2));
+            let shift = Matrix3::new(
+                d + s(0, 0),
+                sxy,
+                sxz,
+                sxy,
+                d + s(1, 1),
+                syz,
+                sxz,
+                syz,
+                d + s(2, 2),
+            );
+            c.mass += m;
+            c.h += h + p * m;
+            c.inertia_o += sandwich(qr, &child.inertia_o) + shift;
+        }
+        out[i] = c;
+    }
+    out
+}
+
+/// M(q) from the composites: column i is the joint-space image of the wrench that a unit
+/// q̈_i needs on composite i (force z × h, moment I_o·z about its origin), carried inwards.
+#[inline(always)]
+pub(crate) fn mass_matrix<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+    comp: &[Composite; N],
+) -> [[f64; N]; N] {
+    let mut m = [[0.0; N]; N];
+    for i in 0..N {
+        let c = &comp[i];
+        let mut f = Vector3::new(-c.h.y, c.h.x, 0.0);
+        let mut n: Vector3<f64> = c.inertia_o.column(2).into_owned();
+        m[i][i] = n.z;
+        for k in (0..i).rev() {
+            f = rot[k + 1] * f;
+            n = rot[k + 1] * n + joints[k + 1].p.cross(&f);
+            m[i][k] = n.z;
+            m[k][i] = n.z;
+        }
+    }
+    m
+}
+
+/// Gravity torques g(q) and the gravitational potential −Σ m·g·c from the composites: the
+/// joint must carry the moment of its composite's weight, τ_i = z·(h_i × (−g_i)).
+#[inline(always)]
+pub(crate) fn gravity_and_potential<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+    comp: &[Composite; N],
+    gravity: &Vector3<f64>,
+) -> ([f64; N], f64) {
+    let mut tau = [0.0; N];
+    // Potential about the base origin: −g·(Σm·p_1 + Q_1 h_1) = −(g·p_1)·Σm − g_1·h_1.
+    let mut potential = -comp[0].mass * gravity.dot(&joints[0].p);
+    let mut g = *gravity;
+    for i in 0..N {
+        g = rot[i].tr_mul(&g);
+        let c = &comp[i];
+        tau[i] = -(c.h.x * g.y - c.h.y * g.x);
+        if i == 0 {
+            potential -= g.dot(&c.h);
+        }
+    }
+    (tau, potential)
+}
+
+/// A point given in `F_N` expressed in the base frame.
+#[inline(always)]
+pub(crate) fn point_to_base<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+    x: &Vector3<f64>,
+) -> Vector3<f64> {
+    let mut x = *x;
+    for i in (0..N).rev() {
+        x = rot[i] * x + joints[i].p;
+    }
+    x
+}
+
+/// Q·I·Qᵀ entry (2, 2) of a symmetric tensor: q₂·I·q₂ᵀ with q₂ the last row of Q.
+#[inline(always)]
+fn sandwich_zz(q: &Matrix3<f64>, i: &Matrix3<f64>) -> f64 {
+    let v = Vector3::new(q[(2, 0)], q[(2, 1)], q[(2, 2)]);
+    v.dot(&(i * v))
+}
+
+/// The integrator's hot path: q̈ = M(q)⁻¹·(τ − C(q, q̇)q̇ − g(q)) in one pass.
+///
+/// The same algorithms as [`rnea`], [`composites`] and [`mass_matrix`] (and checked against
+/// them), with what the first joint makes trivial left out: the base does not turn, so
+/// joint 1's body turns about its own z only (no angular acceleration with q̈ = 0, and its
+/// gyroscopic moment has no z part); only the z component of its moment is a torque, and
+/// of its composite body only the inertia about z enters M. Joint 1's rotation is never
+/// built: gravity enters in its pre-rotation frame, `neg_g1` = r₁ᵀ·(−g).
+#[inline(always)]
+pub(crate) fn accelerations<const N: usize>(
+    joints: &[LocalJoint],
+    neg_g1: &Vector3<f64>,
+    cs: &[(f64, f64); N],
+    qd: &[f64; N],
+    tau: &[f64; N],
+) -> [f64; N] {
+    let zero = Vector3::zeros();
+    let mut rot = [Matrix3::zeros(); N];
+    for i in 1..N {
+        let r = &joints[i].r;
+        let (c, s) = cs[i];
+        let (r0, r1) = (r.column(0), r.column(1));
+        rot[i] = Matrix3::from_columns(&[r0 * c + r1 * s, r1 * c - r0 * s, r.column(2).into()]);
+    }
+    // Forward: angular velocity, angular acceleration, origin acceleration (with −g).
+    let mut w = [zero; N];
+    let mut wd = [zero; N];
+    let mut a = [zero; N];
+    w[0] = Vector3::new(0.0, 0.0, qd[0]);
+    a[0] = rz_t(cs[0].0, cs[0].1, neg_g1);
+    if N > 1 {
+        let (j, q1) = (&joints[1], &rot[1]);
+        // ω₁ = q̇₁ z: the origin's centripetal acceleration is −q̇₁²·(p_x, p_y, 0).
+        let a_at = a[0] - Vector3::new(j.p.x, j.p.y, 0.0) * (qd[0] * qd[0]);
+        let wl = Vector3::new(q1[(2, 0)], q1[(2, 1)], q1[(2, 2)]) * qd[0];
+        w[1] = Vector3::new(wl.x, wl.y, wl.z + qd[1]);
+        wd[1] = Vector3::new(wl.y * qd[1], -wl.x * qd[1], 0.0);
+        a[1] = q1.tr_mul(&a_at);
+    }
+    for i in 2..N {
+        let j = &joints[i];
+        let (w_p, wd_p) = (w[i - 1], wd[i - 1]);
+        let a_at = a[i - 1] + wd_p.cross(&j.p) + w_p.cross(&w_p.cross(&j.p));
+        let wl = rot[i].tr_mul(&w_p);
+        let wdl = rot[i].tr_mul(&wd_p);
+        w[i] = Vector3::new(wl.x, wl.y, wl.z + qd[i]);
+        wd[i] = Vector3::new(wdl.x + wl.y * qd[i], wdl.y - wl.x * qd[i], wdl.z);
+        a[i] = rot[i].tr_mul(&a_at);
+    }
+    // Backward: bias torques; the composites alongside.
+    let mut rhs = *tau;
+    let (mut f_c, mut n_c) = (zero, zero);
+    let mut comp = [Composite {
+        mass: 0.0,
+        h: zero,
+        inertia_o: Matrix3::zeros(),
+    }; N];
+    for i in (1..N).rev() {
+        let j = &joints[i];
+        let io_w = j.inertia_o * w[i];
+        let mut f = a[i] * j.mass + wd[i].cross(&j.h) + w[i].cross(&w[i].cross(&j.h));
+        let mut n = j.inertia_o * wd[i] + w[i].cross(&io_w) + j.h.cross(&a[i]);
+        let mut c = Composite {
+            mass: j.mass,
+            h: j.h,
+            inertia_o: j.inertia_o,
+        };
+        if i + 1 < N {
+            let qr = &rot[i + 1];
+            let p = joints[i + 1].p;
+            let f_child = qr * f_c;
+            f += f_child;
+            n += qr * n_c + p.cross(&f_child);
+            let child = &comp[i + 1];
+            let h = qr * child.h;
+            let m = child.mass;
+            let d = m * p.norm_squared() + 2.0 * p.dot(&h);
+            let s = |r: usize, k: usize| -(m * p[r] * p[k] + p[r] * h[k] + h[r] * p[k]);
+            let (sxy, sxz, syz) = (s(0, 1), s(0, 2), s(1, 2));
+            let shift = Matrix3::new(
+                d + s(0, 0),
+                sxy,
+                sxz,
+                sxy,
+                d + s(1, 1),
+                syz,
+                sxz,
+                syz,
+                d + s(2, 2),
+            );
+            c.mass += m;
+            c.h += h + p * m;
+            c.inertia_o += sandwich(qr, &child.inertia_o) + shift;
+        }
+        rhs[i] -= n.z;
+        f_c = f;
+        n_c = n;
+        comp[i] = c;
+    }
+    let j0 = &joints[0];
+    let mut n0z = j0.h.x * a[0].y - j0.h.y * a[0].x;
+    let mut m00 = j0.inertia_o[(2, 2)];
+    if N > 1 {
+        let (q1, p, child) = (&rot[1], joints[1].p, &comp[1]);
+        let (fx, fy) = (
+            q1.row(0).dot(&f_c.transpose()),
+            q1.row(1).dot(&f_c.transpose()),
+        );
+        n0z += q1.row(2).dot(&n_c.transpose()) + p.x * fy - p.y * fx;
+        let h = q1 * child.h;
+        let m = child.mass;
+        m00 += sandwich_zz(q1, &child.inertia_o)
+            + m * (p.x * p.x + p.y * p.y)
+            + 2.0 * (p.x * h.x + p.y * h.y);
+    }
+    rhs[0] -= n0z;
+    // M from the composites (mass_matrix), the last hop to joint 1 for the z part only.
+    let mut m = [[0.0; N]; N];
+    m[0][0] = m00;
+    for i in 1..N {
+        let c = &comp[i];
+        let mut f = Vector3::new(-c.h.y, c.h.x, 0.0);
+        let mut n: Vector3<f64> = c.inertia_o.column(2).into_owned();
+        m[i][i] = n.z;
+        for k in (1..i).rev() {
+            f = rot[k + 1] * f;
+            n = rot[k + 1] * n + joints[k + 1].p.cross(&f);
+            m[i][k] = n.z;
+            m[k][i] = n.z;
+        }
+        let (q1, p) = (&rot[1], joints[1].p);
+        let (fx, fy) = (q1.row(0).dot(&f.transpose()), q1.row(1).dot(&f.transpose()));
+        let m0 = q1.row(2).dot(&n.transpose()) + p.x * fy - p.y * fx;
+        m[i][0] = m0;
+        m[0][i] = m0;
+    }
+    ldlt_solve::<N>(&m, &mut rhs);
+    rhs
+}
+
+/// Solves `M x = b` for a symmetric positive-definite `M` by LDLᵀ (no square roots);
+/// `b` becomes `x`. A non-positive pivot (a massless chain) is clamped to the smallest
+/// positive number so the result is large but never NaN from a division by zero.
+#[inline(always)]
+pub(crate) fn ldlt_solve<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
+    let mut l = [[0.0; N]; N];
+    let mut d_inv = [0.0; N];
+    for j in 0..N {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k] * d_inv[k];
+        }
+        let d = d.max(f64::MIN_POSITIVE);
+        d_inv[j] = 1.0 / d;
+        for i in j + 1..N {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k] * d_inv[k];
+            }
+            // Stored unscaled (l·d) to save divisions; scaled on use.
+            l[i][j] = v;
+        }
+    }
+    // L y = b with L = l·D⁻¹ (unit lower), then D z = y, then Lᵀ x = z.
+    for i in 0..N {
+        for k in 0..i {
+            b[i] -= l[i][k] * d_inv[k] * b[k];
+        }
+    }
+    for i in 0..N {
+        b[i] *= d_inv[i];
+    }
+    for i in (0..N).rev() {
+        for k in i + 1..N {
+            b[i] -= l[k][i] * d_inv[i] * b[k];
+        }
+    }
+}
