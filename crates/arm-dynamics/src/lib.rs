@@ -442,7 +442,7 @@ impl ArmModel {
             lower[i] = j.limits.lower;
             upper[i] = j.limits.upper;
         }
-        Ok(Self {
+        let model = Self {
             geometry,
             params,
             gravity,
@@ -451,7 +451,57 @@ impl ArmModel {
             neg_g1,
             lower,
             upper,
-        })
+        };
+        model.check_mass_matrix()?;
+        Ok(model)
+    }
+
+    /// Refuses mass properties whose mass matrix is singular, so a joint that moves no
+    /// inertia (e.g. a massless, inertia-free last body) is named at initialization instead
+    /// of surfacing later as a non-finite state. Checked by the pivots of an LDLᵀ
+    /// factorisation at the stops, their midpoints and the zero configuration: the outboard
+    /// inertia about a joint axis that vanishes somewhere in that range vanishes at one of
+    /// these for the chains here, whose axes make the pivots depend on q only smoothly.
+    fn check_mass_matrix(&self) -> Result<(), ParamError> {
+        let n = self.dof();
+        let configurations = [
+            vec![0.0; n],
+            self.lower[..n].to_vec(),
+            self.upper[..n].to_vec(),
+            (0..n)
+                .map(|i| 0.5 * (self.lower[i] + self.upper[i]))
+                .collect(),
+        ];
+        for q in &configurations {
+            let m = self.mass_matrix(q);
+            let scale: f64 = (0..n)
+                .map(|i| m[i][i].abs())
+                .sum::<f64>()
+                .max(f64::MIN_POSITIVE);
+            // LDLᵀ without pivoting; `l` holds the unit lower factor, `d` the pivots.
+            let mut l = vec![vec![0.0; n]; n];
+            let mut d = vec![0.0; n];
+            for j in 0..n {
+                d[j] = m[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
+                if d[j].is_nan() || d[j] <= 1e-12 * scale {
+                    return Err(bad(
+                        format!("mass_{}", j + 1),
+                        self.params.bodies[j].mass,
+                        format!(
+                            "joint {} moves no inertia at q = {q:.3?} rad (mass matrix pivot {:.3e}): body {} or one outboard of it needs a mass or an inertia that turns about the joint axis",
+                            j + 1,
+                            d[j],
+                            j + 1
+                        ),
+                    ));
+                }
+                for i in j + 1..n {
+                    l[i][j] =
+                        (m[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Number of joints.

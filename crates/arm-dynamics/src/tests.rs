@@ -535,3 +535,22 @@ fn a_joint_coming_to_rest_stops_exactly() {
     let moved = (arm.state().q[1] - 0.698).abs();
     assert!(moved > 1e-3, "{moved}");
 }
+
+#[test]
+fn a_joint_that_moves_no_inertia_is_refused_when_the_model_is_built() {
+    let chain = Builtin::ThreeDof.chain();
+    let mut params = ArmParams::defaults_for(&chain);
+    assert!(ArmModel::new(&chain, params.clone()).is_ok());
+    // A massless, inertia-free last body: joint 3 turns nothing, M is singular.
+    params.bodies[2] = Body {
+        mass: 0.0,
+        com: [0.0; 3],
+        inertia: [0.0; 6],
+    };
+    let e = ArmModel::new(&chain, params.clone()).unwrap_err();
+    assert_eq!(e.name, "mass_3", "{e:?}");
+    assert!(e.allowed.contains("joint 3 moves no inertia"), "{e:?}");
+    // Inertia alone (no mass) about the joint axis is enough.
+    params.bodies[2].inertia = [1e-3, 1e-3, 1e-3, 0.0, 0.0, 0.0];
+    assert!(ArmModel::new(&chain, params).is_ok());
+}
