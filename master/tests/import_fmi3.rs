@@ -3,11 +3,12 @@
 
 mod import_support;
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use exocosim::import::Fmu;
 use exocosim::instance::{CoSimInstance, FmuError, StepOutcome};
 use exocosim::model_description::{DeclaredType, FmiVersion, ValueKind};
+use import_support::error_state::Captured;
 use import_support::{FMI3, fmu_path, test_fmus};
 
 fn load(name: &str) -> Arc<Fmu> {
@@ -286,19 +287,6 @@ fn discarder_requests_termination() {
     assert_eq!(inst.do_step(0.1, 0.1).unwrap(), StepOutcome::Terminate);
 }
 
-#[derive(Clone, Default)]
-struct Captured(Arc<Mutex<Vec<u8>>>);
-
-impl std::io::Write for Captured {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().unwrap().extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 #[test]
 fn log_message_callback_reaches_tracing_with_instance_environment() {
     let captured = Captured::default();
@@ -330,52 +318,8 @@ fn log_message_callback_reaches_tracing_with_instance_environment() {
     assert!(line.contains("WARN"), "{line}");
 }
 
-/// After `fmi3ExitInitializationMode` returns Error the FMU is in its Error state, where
-/// the standard allows no `fmi3Terminate`: neither an explicit `terminate` nor dropping
-/// the instance may call it (the test FMU logs an error if it is called there). A Reset
-/// leaves the Error state, after which Terminate is called again.
+/// See [`import_support::error_state::no_terminate_in_the_error_state`].
 #[test]
 fn no_terminate_in_the_error_state_after_a_failed_exit_initialization() {
-    let captured = Captured::default();
-    let writer = captured.clone();
-    let subscriber = tracing_subscriber::fmt()
-        .with_writer(move || writer.clone())
-        .with_ansi(false)
-        .with_max_level(tracing::Level::TRACE)
-        .finish();
-    let fmu = load("CounterFailsInit");
-    tracing::subscriber::with_default(subscriber, || {
-        let mut inst = fmu.instantiate("failing", false).unwrap();
-        inst.enter_initialization_mode(0.0, Some(1.0), None)
-            .unwrap();
-        let err = inst.exit_initialization_mode().unwrap_err().to_string();
-        assert!(
-            err.contains("failing: fmi3ExitInitializationMode returned fmi3Error"),
-            "{err}"
-        );
-        let err = inst.terminate().unwrap_err().to_string();
-        assert!(
-            err.contains("fmi3Terminate: not called, the FMU is in its Error state"),
-            "{err}"
-        );
-        drop(inst);
-
-        let mut inst = fmu.instantiate("recovered", false).unwrap();
-        inst.enter_initialization_mode(0.0, Some(1.0), None)
-            .unwrap();
-        assert!(inst.exit_initialization_mode().is_err());
-        inst.reset().unwrap();
-        inst.enter_initialization_mode(0.0, Some(1.0), None)
-            .unwrap();
-        inst.terminate().unwrap();
-    });
-    let text = String::from_utf8(captured.0.lock().unwrap().clone()).unwrap();
-    assert!(
-        text.contains("fmi3ExitInitializationMode: refused (test build)"),
-        "the FMU's own error message did not arrive:\n{text}"
-    );
-    assert!(
-        !text.contains("Terminate called in the Error state"),
-        "Terminate was called in the Error state:\n{text}"
-    );
+    import_support::error_state::no_terminate_in_the_error_state(&load("CounterFailsInit"), "fmi3");
 }

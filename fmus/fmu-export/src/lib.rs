@@ -43,6 +43,8 @@ pub mod fmi2;
 pub mod fmi3;
 mod fmu_state;
 mod guard;
+#[cfg(feature = "testing")]
+pub mod host;
 pub mod instance;
 pub mod model;
 #[cfg(feature = "testing")]
