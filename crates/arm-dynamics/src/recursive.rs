@@ -157,6 +157,34 @@ pub(crate) struct Composite {
     pub inertia_o: Matrix3<f64>,
 }
 
+impl Composite {
+    /// Adds the composite `child`, whose frame sits at `p` in this frame rotated by `qr`:
+    /// its mass, first moment and its inertia about its origin, rotated, then moved to this
+    /// origin: + m(|p|²1 − ppᵀ) + 2(p·h)1 − phᵀ − hpᵀ.
+    #[inline(always)]
+    fn add_child(&mut self, child: &Composite, qr: &Matrix3<f64>, p: &Vector3<f64>) {
+        let h = qr * child.h;
+        let m = child.mass;
+        let d = m * p.norm_squared() + 2.0 * p.dot(&h);
+        let s = |r: usize, k: usize| -(m * p[r] * p[k] + p[r] * h[k] + h[r] * p[k]);
+        let (sxy, sxz, syz) = (s(0, 1), s(0, 2), s(1, 2));
+        let shift = Matrix3::new(
+            d + s(0, 0),
+            sxy,
+            sxz,
+            sxy,
+            d + s(1, 1),
+            syz,
+            sxz,
+            syz,
+            d + s(2, 2),
+        );
+        self.mass += m;
+        self.h += h + p * m;
+        self.inertia_o += sandwich(qr, &child.inertia_o) + shift;
+    }
+}
+
 /// Q·I·Qᵀ of a symmetric tensor (six distinct entries).
 #[inline(always)]
 fn sandwich(q: &Matrix3<f64>, i: &Matrix3<f64>) -> Matrix3<f64> {
@@ -186,30 +214,7 @@ pub(crate) fn composites<const N: usize>(
             inertia_o: j.inertia_o,
         };
         if i + 1 < N {
-            let child = &out[i + 1];
-            let qr = &rot[i + 1];
-            let h = qr * child.h;
-            let p = joints[i + 1].p;
-            let m = child.mass;
-            // Child's inertia about its origin, rotated, then moved to this origin:
-            // + m(|p|²1 − ppᵀ) + 2(p·h)1 − phᵀ − hpᵀ.
-            let d = m * p.norm_squared() + 2.0 * p.dot(&h);
-            let s = |r: usize, k: usize| -(m * p[r] * p[k] + p[r] * h[k] + h[r] * p[k]);
-            let (sxy, sxz, syz) = (s(0, 1), s(0, 2), s(1, 2));
-            let shift = Matrix3::new(
-                d + s(0, 0),
-                sxy,
-                sxz,
-                sxy,
-                d + s(1, 1),
-                syz,
-                sxz,
-                syz,
-                d + s(2, 2),
-            );
-            c.mass += m;
-            c.h += h + p * m;
-            c.inertia_o += sandwich(qr, &child.inertia_o) + shift;
+            c.add_child(&out[i + 1], &rot[i + 1], &joints[i + 1].p);
         }
         out[i] = c;
     }
@@ -358,26 +363,7 @@ pub(crate) fn accelerations<const N: usize>(
             let f_child = qr * f_c;
             f += f_child;
             n += qr * n_c + p.cross(&f_child);
-            let child = &comp[i + 1];
-            let h = qr * child.h;
-            let m = child.mass;
-            let d = m * p.norm_squared() + 2.0 * p.dot(&h);
-            let s = |r: usize, k: usize| -(m * p[r] * p[k] + p[r] * h[k] + h[r] * p[k]);
-            let (sxy, sxz, syz) = (s(0, 1), s(0, 2), s(1, 2));
-            let shift = Matrix3::new(
-                d + s(0, 0),
-                sxy,
-                sxz,
-                sxy,
-                d + s(1, 1),
-                syz,
-                sxz,
-                syz,
-                d + s(2, 2),
-            );
-            c.mass += m;
-            c.h += h + p * m;
-            c.inertia_o += sandwich(qr, &child.inertia_o) + shift;
+            c.add_child(&comp[i + 1], qr, &p);
         }
         rhs[i] -= n.z;
         f_c = f;
