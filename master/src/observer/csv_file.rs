@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use super::pipe::{RowPipe, RowSink, write_err};
+use super::pipe::{RowPipe, RowSink, finish_through, record_through, write_err};
 use super::{FLUSH_INTERVAL, Layout, Observer, ObserverError, format_value};
 use crate::model_description::ValueKind;
 
@@ -160,16 +160,10 @@ impl Observer for CsvObserver {
     }
 
     fn record(&mut self, time: f64, values: &[f64]) -> Result<(), ObserverError> {
-        match self.pipe.as_mut() {
-            Some(pipe) => pipe.record(time, values),
-            None => Err(write_err(&self.path, "record called before start")),
-        }
+        record_through(self.pipe.as_mut(), &self.path, time, values)
     }
 
     fn finish(&mut self) -> Result<(), ObserverError> {
-        match &mut self.pipe {
-            Some(p) => p.finish(),
-            None => Ok(()),
-        }
+        finish_through(self.pipe.as_mut())
     }
 }

@@ -12,7 +12,7 @@ use std::time::Duration;
 use super::cdr::{self, Template};
 use super::foxglove::{View, ViewSpec};
 use super::mcap_chunks::ChunkWriter;
-use super::pipe::{RowPipe, RowSink, write_err};
+use super::pipe::{RowPipe, RowSink, finish_through, record_through, write_err};
 use super::{FLUSH_INTERVAL, Layout, LoggedVariable, Observer, ObserverError};
 
 /// Uncompressed bytes after which a chunk is closed (and written).
@@ -251,17 +251,11 @@ impl Observer for McapObserver {
     }
 
     fn record(&mut self, time: f64, values: &[f64]) -> Result<(), ObserverError> {
-        match self.pipe.as_mut() {
-            Some(pipe) => pipe.record(time, values),
-            None => Err(write_err(&self.path, "record called before start")),
-        }
+        record_through(self.pipe.as_mut(), &self.path, time, values)
     }
 
     fn finish(&mut self) -> Result<(), ObserverError> {
-        match &mut self.pipe {
-            Some(p) => p.finish(),
-            None => Ok(()),
-        }
+        finish_through(self.pipe.as_mut())
     }
 }
 

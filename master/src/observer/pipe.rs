@@ -211,6 +211,25 @@ impl Drop for RowPipe {
     }
 }
 
+/// An observer's `record` through the pipe its `start` opened (an error naming the file
+/// when `start` has not run).
+pub(crate) fn record_through(
+    pipe: Option<&mut RowPipe>,
+    path: &Path,
+    time: f64,
+    values: &[f64],
+) -> Result<(), ObserverError> {
+    match pipe {
+        Some(pipe) => pipe.record(time, values),
+        None => Err(write_err(path, "record called before start")),
+    }
+}
+
+/// An observer's `finish`: closes the pipe; nothing to do for one never started.
+pub(crate) fn finish_through(pipe: Option<&mut RowPipe>) -> Result<(), ObserverError> {
+    pipe.map_or(Ok(()), RowPipe::finish)
+}
+
 pub(crate) fn write_err(path: &Path, e: impl ToString) -> ObserverError {
     ObserverError::Write {
         path: path.to_owned(),
