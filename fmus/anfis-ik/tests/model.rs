@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anfis_ik_fmu::AnfisIkFmu;
-use fmu_export::{Access, FmuModel, Variable};
+use fmu_export::{FmuModel, by_name};
 use kinematics::ik::moving_average;
 use kinematics::{AnfisIk, Branch, Builtin, Chain, Differential, IkNetworks, JointTrajectory};
 use nalgebra::Isometry3;
@@ -15,47 +15,17 @@ fn resources() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("resources")
 }
 
-fn var(name: &str) -> &'static Variable<AnfisIkFmu> {
-    AnfisIkFmu::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
 fn set(m: &mut AnfisIkFmu, name: &str, x: f64) {
-    match var(name).access {
-        Access::Float64 { set: Some(s), .. } => s(m, x),
-        _ => panic!("{name} is not a settable Float64"),
-    }
-}
-fn set_int(m: &mut AnfisIkFmu, name: &str, v: i32) {
-    match var(name).access {
-        Access::Enumeration { set: Some(s), .. } | Access::Int32 { set: Some(s), .. } => s(m, v),
-        _ => panic!("{name} is not a settable Int32/enumeration"),
-    }
-}
-fn set_str(m: &mut AnfisIkFmu, name: &str, v: &str) {
-    match var(name).access {
-        Access::String { set: Some(s), .. } => s(m, v),
-        _ => panic!("{name} is not a settable String"),
-    }
+    by_name::set_f64(m, name, x)
 }
 fn get(m: &AnfisIkFmu, name: &str) -> f64 {
-    match var(name).access {
-        Access::Float64 { get, .. } => get(m),
-        _ => panic!("{name} is not a Float64"),
-    }
+    by_name::get_f64(m, name)
 }
 fn clamped(m: &AnfisIkFmu) -> bool {
-    match var("clamped").access {
-        Access::Boolean { get, .. } => get(m),
-        _ => unreachable!(),
-    }
+    by_name::get_bool(m, "clamped")
 }
 fn reachable(m: &AnfisIkFmu) -> bool {
-    match var("reachable").access {
-        Access::Boolean { get, .. } => get(m),
-        _ => unreachable!(),
-    }
+    by_name::get_bool(m, "reachable")
 }
 
 /// Sets all nine pose inputs from an end-effector transform, as the Kinematics FMU would.
@@ -85,9 +55,9 @@ fn outputs(m: &AnfisIkFmu) -> [f64; 3] {
 /// Model with `chain`, `mode`, `window`, loaded from the shipped resources.
 fn model(chain: i32, mode: i32, window: i32) -> AnfisIkFmu {
     let mut m = AnfisIkFmu::new();
-    set_int(&mut m, "chain", chain);
-    set_int(&mut m, "mode", mode);
-    set_int(&mut m, "moving_average_window", window);
+    by_name::set_i32(&mut m, "chain", chain);
+    by_name::set_i32(&mut m, "mode", mode);
+    by_name::set_i32(&mut m, "moving_average_window", window);
     m.validate().unwrap();
     m.load(Some(&resources())).unwrap();
     m
@@ -192,12 +162,9 @@ fn two_dof_bench_round_trip_in_all_three_modes() {
 fn differential_start_from_parameters() {
     let chain = Builtin::TwoDofBenchDh.chain();
     let mut m = AnfisIkFmu::new();
-    set_int(&mut m, "chain", 2);
-    set_int(&mut m, "mode", 3);
-    match var("initial_from_pose").access {
-        Access::Boolean { set: Some(s), .. } => s(&mut m, false),
-        _ => unreachable!(),
-    }
+    by_name::set_i32(&mut m, "chain", 2);
+    by_name::set_i32(&mut m, "mode", 3);
+    by_name::set_bool(&mut m, "initial_from_pose", false);
     set(&mut m, "initial_q1", 0.1);
     set(&mut m, "initial_q2", -0.2);
     m.load(None).unwrap();
@@ -256,14 +223,14 @@ fn outputs_are_clamped_and_flagged() {
 #[test]
 fn mode_and_window_errors_name_the_parameter() {
     let mut m = AnfisIkFmu::new();
-    set_int(&mut m, "chain", 3);
+    by_name::set_i32(&mut m, "chain", 3);
     for mode in [2, 3] {
-        set_int(&mut m, "mode", mode);
+        by_name::set_i32(&mut m, "mode", mode);
         let e = m.validate().unwrap_err();
         assert_eq!(e.name, "mode");
         assert!(e.allowed.contains("2-dof"), "{}", e.allowed);
     }
-    set_int(&mut m, "chain", 1);
+    by_name::set_i32(&mut m, "chain", 1);
     assert!(
         m.validate().is_ok(),
         "differential on the case study is fine"
@@ -272,18 +239,18 @@ fn mode_and_window_errors_name_the_parameter() {
     // (tests/fmi3.rs), and the typed values have no such member.
     assert_eq!(anfis_ik_fmu::Mode::from_value(9), None);
     assert_eq!(anfis_ik_fmu::ChainSelect::from_value(4), None);
-    set_int(&mut m, "mode", 1);
-    set_int(&mut m, "moving_average_window", -2);
+    by_name::set_i32(&mut m, "mode", 1);
+    by_name::set_i32(&mut m, "moving_average_window", -2);
     assert_eq!(m.validate().unwrap_err().name, "moving_average_window");
-    set_int(
+    by_name::set_i32(
         &mut m,
         "moving_average_window",
         anfis_ik_fmu::MAX_WINDOW + 1,
     );
     assert_eq!(m.validate().unwrap_err().name, "moving_average_window");
-    set_int(&mut m, "moving_average_window", 900);
+    by_name::set_i32(&mut m, "moving_average_window", 900);
     assert!(m.validate().is_ok());
-    set_int(&mut m, "moving_average_window", anfis_ik_fmu::AUTO_WINDOW);
+    by_name::set_i32(&mut m, "moving_average_window", anfis_ik_fmu::AUTO_WINDOW);
     assert!(m.validate().is_ok());
     set(&mut m, "reach_tolerance", 0.0);
     assert_eq!(m.validate().unwrap_err().name, "reach_tolerance");
@@ -357,7 +324,7 @@ fn network_files_from_a_temp_dir_and_errors_naming_the_path() {
     .unwrap();
     // Relative to the resources directory; the file's own chain (the bench) wins over `chain`.
     let mut m = AnfisIkFmu::new();
-    set_str(&mut m, "network_file", "custom.json");
+    by_name::set_str(&mut m, "network_file", "custom.json");
     let note = m.load(Some(dir.path())).unwrap();
     assert!(
         note.contains("custom.json") && note.contains("2dof-bench"),
@@ -366,11 +333,11 @@ fn network_files_from_a_temp_dir_and_errors_naming_the_path() {
     assert_eq!(m.chain().dof(), 2);
     // Absolute, without a resources directory.
     let abs = dir.path().join("custom.json");
-    set_str(&mut m, "network_file", abs.to_str().unwrap());
+    by_name::set_str(&mut m, "network_file", abs.to_str().unwrap());
     m.load(None).unwrap();
 
     // Missing file.
-    set_str(&mut m, "network_file", "nope.json");
+    by_name::set_str(&mut m, "network_file", "nope.json");
     let e = m.load(Some(dir.path())).unwrap_err().to_string();
     let missing = dir.path().join("nope.json");
     assert!(
@@ -378,7 +345,7 @@ fn network_files_from_a_temp_dir_and_errors_naming_the_path() {
         "{e}"
     );
     // Empty network_file: the shipped network, which this temp dir does not have.
-    set_str(&mut m, "network_file", "");
+    by_name::set_str(&mut m, "network_file", "");
     let e = m.load(Some(dir.path())).unwrap_err().to_string();
     assert!(
         e.contains(&dir.path().join("anfis-3dof.json").display().to_string()),
@@ -394,7 +361,7 @@ fn network_files_from_a_temp_dir_and_errors_naming_the_path() {
         1,
     );
     std::fs::write(dir.path().join("v7.json"), text).unwrap();
-    set_str(&mut m, "network_file", "v7.json");
+    by_name::set_str(&mut m, "network_file", "v7.json");
     let e = m.load(Some(dir.path())).unwrap_err().to_string();
     assert!(
         e.contains("format version 7") && e.contains("v7.json"),
@@ -402,8 +369,8 @@ fn network_files_from_a_temp_dir_and_errors_naming_the_path() {
     );
     // Analytic mode needs no network file at all.
     let mut m = AnfisIkFmu::new();
-    set_int(&mut m, "chain", 1);
-    set_int(&mut m, "mode", 2);
+    by_name::set_i32(&mut m, "chain", 1);
+    by_name::set_i32(&mut m, "mode", 2);
     m.load(None).unwrap();
 }
 

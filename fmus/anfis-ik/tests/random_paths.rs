@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use anfis_ik_fmu::{AnfisIkFmu, ChainSelect, Mode};
-use fmu_export::{Access, FmuModel, Variable};
+use fmu_export::{FmuModel, by_name};
 use kinematics::anfis::{self, FORMAT_VERSION, TrainOptions};
 use kinematics::trajectory::{DT, training_sets};
 use kinematics::workspace::Sampling;
@@ -18,29 +18,14 @@ fn resources() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("resources")
 }
 
-fn var(name: &str) -> &'static Variable<AnfisIkFmu> {
-    AnfisIkFmu::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
 fn set(m: &mut AnfisIkFmu, name: &str, x: f64) {
-    match var(name).access {
-        Access::Float64 { set: Some(s), .. } => s(m, x),
-        _ => panic!("{name} is not a settable Float64"),
-    }
+    by_name::set_f64(m, name, x)
 }
 fn get(m: &AnfisIkFmu, name: &str) -> f64 {
-    match var(name).access {
-        Access::Float64 { get, .. } => get(m),
-        _ => panic!("{name} is not a Float64"),
-    }
+    by_name::get_f64(m, name)
 }
 fn flag(m: &AnfisIkFmu, name: &str) -> bool {
-    match var(name).access {
-        Access::Boolean { get, .. } => get(m),
-        _ => panic!("{name} is not a Boolean"),
-    }
+    by_name::get_bool(m, name)
 }
 
 fn set_pose(m: &mut AnfisIkFmu, t: &Isometry3<f64>) {
@@ -252,10 +237,7 @@ fn the_default_window_follows_the_mode_and_the_network_inputs() {
         m.set_chain(ChainSelect::TestBench);
         m.set_mode(mode);
         if let Some(p) = network {
-            match var("network_file").access {
-                Access::String { set: Some(s), .. } => s(&mut m, p.to_str().unwrap()),
-                _ => unreachable!(),
-            }
+            by_name::set_str(&mut m, "network_file", p.to_str().unwrap());
         }
         m.validate().unwrap();
         m.load(Some(&resources())).unwrap();
@@ -277,10 +259,7 @@ fn the_default_window_follows_the_mode_and_the_network_inputs() {
     let chain = Builtin::TwoDofBenchDh.chain();
     let mut m = AnfisIkFmu::new();
     m.set_chain(ChainSelect::TestBench);
-    match var("network_file").access {
-        Access::String { set: Some(s), .. } => s(&mut m, file.to_str().unwrap()),
-        _ => unreachable!(),
-    }
+    by_name::set_str(&mut m, "network_file", file.to_str().unwrap());
     m.load(None).unwrap();
     let traj = JointTrajectory::random_smooth(&chain, 31, 5.0, DT);
     for q in &traj.q {

@@ -37,6 +37,8 @@
 )]
 
 mod access;
+#[cfg(feature = "testing")]
+pub mod by_name;
 mod export;
 mod ffi;
 pub mod fmi2;

@@ -309,31 +309,16 @@ fmu_export::model_description_tests!(KinematicsFmu);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmu_export::Access;
+    use fmu_export::by_name;
 
-    fn var(name: &str) -> &'static Variable<KinematicsFmu> {
-        KinematicsFmu::variables()
-            .iter()
-            .find(|v| v.name == name)
-            .unwrap_or_else(|| panic!("no variable {name}"))
-    }
     fn set(m: &mut KinematicsFmu, name: &str, x: f64) {
-        match var(name).access {
-            Access::Float64 { set: Some(s), .. } => s(m, x),
-            _ => panic!("{name} is not a settable Float64"),
-        }
+        by_name::set_f64(m, name, x)
     }
     fn get(m: &KinematicsFmu, name: &str) -> f64 {
-        match var(name).access {
-            Access::Float64 { get, .. } => get(m),
-            _ => panic!("{name} is not a Float64"),
-        }
+        by_name::get_f64(m, name)
     }
     fn set_enum(m: &mut KinematicsFmu, name: &str, v: i32) {
-        match var(name).access {
-            Access::Enumeration { set: Some(s), .. } => s(m, v),
-            _ => panic!("{name} is not a settable enumeration"),
-        }
+        by_name::set_i32(m, name, v)
     }
 
     /// Deterministic configurations spread over the joint ranges (a Halton-like sequence).
