@@ -12,6 +12,7 @@ use crate::variables::VarType;
 use std::ffi::{c_char, c_void};
 
 /// `Err` (after failing the instance) when FMI 3.0's `nValues` differs from the count.
+#[inline]
 fn check_scalar_count<M: FmuModel>(
     inst: &mut Instance<M>,
     function: &str,
@@ -19,11 +20,22 @@ fn check_scalar_count<M: FmuModel>(
     n_values: Option<usize>,
 ) -> Result<(), Status> {
     match n_values {
-        Some(n) if n != nvr => Err(inst.fail(&format!(
-            "{function}: nValues = {n} but nValueReferences = {nvr}; this FMU has only scalar variables"
-        ))),
+        Some(n) if n != nvr => Err(count_mismatch(inst, function, nvr, n)),
         _ => Ok(()),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn count_mismatch<M: FmuModel>(
+    inst: &mut Instance<M>,
+    function: &str,
+    nvr: usize,
+    n: usize,
+) -> Status {
+    inst.fail(&format!(
+        "{function}: nValues = {n} but nValueReferences = {nvr}; this FMU has only scalar variables"
+    ))
 }
 
 /// A getter: mode check, outputs brought up to date, then `get` per value reference.
@@ -157,6 +169,49 @@ pub(crate) unsafe fn set_values<'v, M: FmuModel, T: Copy>(
                 ));
             };
             if let Err(s) = inst.set_value(function, r, types, v) {
+                return s;
+            }
+        }
+        Status::Ok
+    };
+    // SAFETY: `c` is NULL or an instance of `M` (caller contract).
+    unsafe { with_instance::<M>(c, standard, function, body) }
+}
+
+/// The Float64 setter (`fmi2SetReal`, `fmi3SetFloat64`), the one a master calls for every
+/// instance on every step: the state is checked once per call, then each value takes
+/// [`Instance::set_f64`] (an indexed store for an in-range input, the full checks for
+/// anything else).
+///
+/// # Safety
+/// As [`set_values`].
+pub(crate) unsafe fn set_float64s<M: FmuModel>(
+    c: *mut c_void,
+    standard: Standard,
+    function: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    values: *const f64,
+    n_values: Option<usize>,
+) -> Status {
+    let body = |inst: &mut Instance<M>| {
+        if let Err(s) = inst.require(function, Call::SetVariable) {
+            return s;
+        }
+        if let Err(s) = check_scalar_count(inst, function, nvr, n_values) {
+            return s;
+        }
+        // SAFETY: the host passes `nvr` value references (caller contract).
+        let vrs = unsafe { slice(vr, nvr) };
+        // SAFETY: the host passes `nvr` values (caller contract).
+        let vals = unsafe { slice(values, nvr) };
+        let (Some(vrs), Some(vals)) = (vrs, vals) else {
+            return inst.fail(&format!(
+                "{function}: valueReferences or values is NULL with {nvr} value references"
+            ));
+        };
+        for (&r, &x) in vrs.iter().zip(vals) {
+            if let Err(s) = inst.set_f64(function, r, x) {
                 return s;
             }
         }

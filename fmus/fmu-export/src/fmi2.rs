@@ -7,7 +7,7 @@
 //! bodies (state machine, checks, variables, FMU state) are in `instance.rs`, `access.rs`
 //! and `fmu_state.rs`, common to both standards.
 
-use crate::access::{get_strings, get_values, set_values};
+use crate::access::{get_strings, get_values, set_float64s, set_values};
 use crate::ffi::{out, slice, str_arg};
 use crate::fmu_state::{self, FMI2};
 use crate::guard::{contain, live, with_instance};
@@ -357,12 +357,8 @@ pub unsafe fn set_real<M: FmuModel>(
     nvr: usize,
     value: *const f64,
 ) -> Fmi2Status {
-    let conv = |x| Some(SetValue::F64(x));
-    let types = &[VarType::Float64];
     // SAFETY: forwarded contract.
-    unsafe {
-        set_values::<M, f64>(c, CS, "fmi2SetReal", vr, nvr, value, None, types, conv) as Fmi2Status
-    }
+    unsafe { set_float64s::<M>(c, CS, "fmi2SetReal", vr, nvr, value, None) as Fmi2Status }
 }
 
 /// # Safety

@@ -8,7 +8,7 @@
 //! bodies (state machine, checks, variables, FMU state) are in `instance.rs`, `access.rs`
 //! and `fmu_state.rs`, common to both standards.
 
-use crate::access::{get_strings, get_values, set_values};
+use crate::access::{get_strings, get_values, set_float64s, set_values};
 use crate::ffi::{out, slice, slice_mut, str_arg};
 use crate::fmu_state::{self, FMI3};
 use crate::guard::{contain, live, with_instance};
@@ -352,13 +352,8 @@ pub unsafe fn set_float64<M: FmuModel>(
     v: *const f64,
     nv: usize,
 ) -> Fmi3Status {
-    let conv = |x| Some(SetValue::F64(x));
-    let types = &[VarType::Float64];
     // SAFETY: forwarded contract.
-    unsafe {
-        set_values::<M, f64>(i, SE, "fmi3SetFloat64", vr, nvr, v, Some(nv), types, conv)
-            as Fmi3Status
-    }
+    unsafe { set_float64s::<M>(i, SE, "fmi3SetFloat64", vr, nvr, v, Some(nv)) as Fmi3Status }
 }
 
 /// # Safety

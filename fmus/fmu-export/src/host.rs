@@ -1,9 +1,11 @@
-//! A minimal in-process FMI 2.0 host for the model crates' benches and tests: it drives a
-//! model through the same C entry points a master calls (handle check, state machine,
-//! input checks, output refresh), so a bench measures what a co-simulation pays and a test
-//! sees what a master sees, without each crate repeating the unsafe call sequence.
+//! Minimal in-process FMI 2.0 and FMI 3.0 hosts for the model crates' benches and tests:
+//! they drive a model through the same C entry points a master calls (handle check, state
+//! machine, input checks, output refresh), so a bench measures what a co-simulation pays
+//! and a test sees what a master sees, without each crate repeating the unsafe call
+//! sequence.
 
 use crate::fmi2::{self, Fmi2CallbackFunctions, Fmi2Component, Fmi2Status};
+use crate::fmi3::{self, Fmi3Instance, Fmi3Status};
 use crate::model::FmuModel;
 use std::ffi::{CString, c_int};
 use std::marker::PhantomData;
@@ -155,5 +157,123 @@ impl<M: FmuModel> Drop for Fmi2Host<M> {
     fn drop(&mut self) {
         // SAFETY: the instance made in `instantiate`, freed once, before the callbacks.
         unsafe { fmi2::free_instance::<M>(self.component) };
+    }
+}
+
+/// One FMI 3.0 Co-Simulation instance of `M`, freed on drop: the calls the exocosim master
+/// makes every macro step (`fmi3SetFloat64` of all inputs, `fmi3DoStep`, `fmi3GetFloat64`
+/// of the outputs). Every call asserts `fmi3OK` except [`Fmi3Host::do_step`].
+pub struct Fmi3Host<M: FmuModel> {
+    instance: Fmi3Instance,
+    model: PhantomData<M>,
+}
+
+impl<M: FmuModel> Fmi3Host<M> {
+    /// Instantiates `M` (no resources, no logger), enters Initialization Mode at t = 0, runs
+    /// `setup` (parameters, start values) and exits Initialization Mode.
+    pub fn initialized(setup: impl FnOnce(&mut Self)) -> Self {
+        let token = CString::new(M::INSTANTIATION_TOKEN).expect("token without NUL");
+        // SAFETY: valid C strings, NULL resource path (allowed by FMI 3.0), no logger, no
+        // intermediate variables.
+        let instance = unsafe {
+            fmi3::instantiate_co_simulation::<M>(
+                c"host".as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                null_mut(),
+                None,
+                null_mut(),
+            )
+        };
+        assert!(
+            !instance.is_null(),
+            "fmi3InstantiateCoSimulation refused the model"
+        );
+        let mut host = Self {
+            instance,
+            model: PhantomData,
+        };
+        // SAFETY: a live instance of `M`, right after instantiation.
+        let enter = unsafe {
+            fmi3::enter_initialization_mode::<M>(host.instance, false, 0.0, 0.0, false, 0.0)
+        };
+        assert_eq!(enter, OK, "fmi3EnterInitializationMode");
+        setup(&mut host);
+        // SAFETY: a live instance of `M` in Initialization Mode.
+        let exit = unsafe { fmi3::exit_initialization_mode::<M>(host.instance) };
+        assert_eq!(exit, OK, "fmi3ExitInitializationMode");
+        host
+    }
+
+    /// `fmi3SetFloat64` of `values` at `vrs` in one call.
+    pub fn set_float64s(&mut self, vrs: &[u32], values: &[f64]) {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: a live instance; `vrs.len()` value references and as many values.
+        let status = unsafe {
+            fmi3::set_float64::<M>(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        };
+        assert_eq!(status, OK, "fmi3SetFloat64 of value references {vrs:?}");
+    }
+
+    /// `fmi3GetFloat64` of `vrs` into `values` in one call.
+    pub fn get_float64s(&mut self, vrs: &[u32], values: &mut [f64]) {
+        assert_eq!(
+            vrs.len(),
+            values.len(),
+            "room for one value per value reference"
+        );
+        // SAFETY: a live instance; `vrs.len()` value references and room for as many values.
+        let status = unsafe {
+            fmi3::get_float64::<M>(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+                values.len(),
+            )
+        };
+        assert_eq!(status, OK, "fmi3GetFloat64 of value references {vrs:?}");
+    }
+
+    /// `fmi3DoStep` from `t` by `h`; the FMI status (0 = OK).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Fmi3Status {
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+        // SAFETY: a live instance of `M`; the four outputs point at locals.
+        unsafe {
+            fmi3::do_step::<M>(
+                self.instance,
+                t,
+                h,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        }
+    }
+
+    /// The raw instance, for calls this host does not wrap.
+    pub fn instance(&self) -> Fmi3Instance {
+        self.instance
+    }
+}
+
+impl<M: FmuModel> Drop for Fmi3Host<M> {
+    fn drop(&mut self) {
+        // SAFETY: the instance made in `initialized`, freed once.
+        unsafe { fmi3::free_instance::<M>(self.instance) };
     }
 }

@@ -3,7 +3,7 @@
 //! of each standard onto these methods.
 
 use crate::model::{Context, FmuModel, LogCategory, ModelError, StepResult};
-use crate::states::{Call, allowed_modes};
+use crate::states::{Call, allowed_mask, allowed_modes};
 use crate::variables::{Access, Causality, Initial, VarType, Variability, Variable};
 use serde::{Deserialize, Serialize};
 use std::ffi::{CString, c_char, c_int, c_void};
@@ -46,6 +46,12 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// This mode's bit in a set of modes ([`crate::states::allowed_mask`]).
+    #[inline]
+    pub(crate) const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Mode::Instantiated => "Instantiated",
@@ -101,6 +107,49 @@ pub const TIME_VR: u32 = 0;
 /// A Float64 variable's accessor in the variable table.
 type Float64Getter<M> = fn(&M) -> f64;
 
+/// What the per-step Float64 calls need about one value reference, resolved once at
+/// instantiation: a `GetFloat64` of an output is then one indexed load and the getter, a
+/// `SetFloat64` of an input one indexed load, one interval test and the setter, with no
+/// walk through the variable table (a `LazyLock` in most models), its type, causality,
+/// variability and `initial`. Whatever this fast path does not accept (time, parameters,
+/// unknown references, NaN, ±inf, out-of-range values) goes to the full lookup, which
+/// decides it exactly as before and writes the error naming the variable.
+struct Float64Slot<M> {
+    /// The getter of a Float64 variable; `None` for time, other types and unused numbers.
+    get: Option<Float64Getter<M>>,
+    /// The setter of a Float64 *input* that has one: inputs may be set in every state
+    /// `SetFloat64` is allowed in, and need no `validate` after a set. `None` for
+    /// everything else (parameters are checked by the full path).
+    set_input: Option<fn(&mut M, f64)>,
+    /// The closed interval an input accepts: its declared range clipped to the finite
+    /// numbers, so `lo <= x && x <= hi` refuses NaN, ±inf and out-of-range values at once.
+    lo: f64,
+    hi: f64,
+}
+
+impl<M: FmuModel> Float64Slot<M> {
+    const NONE: Self = Float64Slot {
+        get: None,
+        set_input: None,
+        lo: 0.0,
+        hi: -1.0,
+    };
+
+    fn of(v: &Variable<M>) -> Self {
+        let Access::Float64 { get, set } = v.access else {
+            return Self::NONE;
+        };
+        let input = v.causality == Causality::Input && v.variability != Variability::Constant;
+        Float64Slot {
+            get: Some(get),
+            set_input: set.filter(|_| input),
+            // `f64::max`/`min` ignore a NaN bound; the full path then decides alone.
+            lo: v.min.unwrap_or(f64::MIN).max(f64::MIN),
+            hi: v.max.unwrap_or(f64::MAX).min(f64::MAX),
+        }
+    }
+}
+
 pub(crate) struct Instance<M: FmuModel> {
     pub model: M,
     pub mode: Mode,
@@ -119,9 +168,13 @@ pub(crate) struct Instance<M: FmuModel> {
     pub string_buffer: Vec<CString>,
     /// Variable-table index by value reference (`u32::MAX` where unused).
     index: Vec<u32>,
-    /// Name and getter of every Float64 output, in table order: what the finiteness check
-    /// after every step reads, without walking the whole variable table each time.
-    float_outputs: Vec<(&'static str, Float64Getter<M>)>,
+    /// The Float64 fast path by value reference (see [`Float64Slot`]).
+    f64_slots: Vec<Float64Slot<M>>,
+    /// Getter of every Float64 output, in table order: what the finiteness check after
+    /// every step reads, without walking the whole variable table each time.
+    output_getters: Vec<Float64Getter<M>>,
+    /// The names of `output_getters`, read only to report a non-finite output.
+    output_names: Vec<&'static str>,
     /// The model asked to end the simulation (FMI 2.0 `fmi2Terminated` status).
     pub terminate_requested: bool,
 }
@@ -147,7 +200,14 @@ impl<M: FmuModel> Instance<M> {
         for (i, v) in vars.iter().enumerate() {
             index[v.vr as usize] = i as u32;
         }
-        let float_outputs = vars
+        let mut f64_slots: Vec<_> = (0..=max_vr).map(|_| Float64Slot::NONE).collect();
+        for v in vars {
+            // Time (value reference 0) is the instance's, not the model's: full path.
+            if v.vr != TIME_VR {
+                f64_slots[v.vr as usize] = Float64Slot::of(v);
+            }
+        }
+        let (output_names, output_getters) = vars
             .iter()
             .filter_map(|v| match v.access {
                 Access::Float64 { get, .. } if v.causality == Causality::Output => {
@@ -155,7 +215,7 @@ impl<M: FmuModel> Instance<M> {
                 }
                 _ => None,
             })
-            .collect();
+            .unzip();
         Instance {
             model: M::new(),
             mode: Mode::Instantiated,
@@ -172,7 +232,9 @@ impl<M: FmuModel> Instance<M> {
             messages: Vec::new(),
             string_buffer: Vec::new(),
             index,
-            float_outputs,
+            f64_slots,
+            output_getters,
+            output_names,
             terminate_requested: false,
         }
     }
@@ -228,15 +290,34 @@ impl<M: FmuModel> Instance<M> {
         Status::Error
     }
 
-    /// Log the call (category `logCalls`).
+    /// Log the call (category `logCalls`). Every call pays the switch test; only a host
+    /// that asked for the trace pays for the message.
+    #[inline]
     pub fn trace(&self, message: impl FnOnce() -> String) {
         if self.categories[LogCategory::Calls.index()] {
-            self.log(Status::Ok, LogCategory::Calls, &message());
+            self.trace_message(&message());
         }
     }
 
-    /// Deliver what the model logged; Warning if it warned.
+    #[cold]
+    #[inline(never)]
+    fn trace_message(&self, message: &str) {
+        self.log(Status::Ok, LogCategory::Calls, message);
+    }
+
+    /// Deliver what the model logged; Warning if it warned. Nearly every call has nothing
+    /// queued, and then costs one length test.
+    #[inline]
     fn flush_messages(&mut self) -> Status {
+        if self.messages.is_empty() {
+            return Status::Ok;
+        }
+        self.deliver_messages()
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn deliver_messages(&mut self) -> Status {
         let messages = std::mem::take(&mut self.messages);
         let mut status = Status::Ok;
         for (cat, msg) in &messages {
@@ -279,7 +360,8 @@ impl<M: FmuModel> Instance<M> {
     /// otherwise log why and enter Error.
     #[inline]
     pub fn require(&mut self, function: &str, call: Call) -> Result<(), Status> {
-        if allowed_modes(call).contains(&self.mode) {
+        // `call` is a constant at every call site, so the mask folds to one bit test.
+        if allowed_mask(call) & self.mode.bit() != 0 {
             return Ok(());
         }
         Err(self.refuse(function, call))
@@ -364,7 +446,8 @@ impl<M: FmuModel> Instance<M> {
         if let Err(s) = self.require(function, Call::DoStep) {
             return (s, StepResult::Discard);
         }
-        if h.is_nan() || h <= 0.0 || !h.is_finite() {
+        // One comparison pair refuses NaN, zero, negative and infinite steps.
+        if !(h > 0.0 && h <= f64::MAX) {
             return (
                 self.fail(&format!(
                     "{function}: communicationStepSize = {h} must be positive and finite"
@@ -424,21 +507,44 @@ impl<M: FmuModel> Instance<M> {
     /// Bring the outputs up to date after a step and refuse to hand out a non-finite one:
     /// a NaN or an overflow is a model failure the host must hear about (as Error, naming
     /// the variable), not a number to pass on.
+    ///
+    /// The refresh is skipped for a model whose `do_step` leaves its outputs current
+    /// ([`FmuModel::STEP_UPDATES_OUTPUTS`]); the check always runs. It reads every output
+    /// without branching on each (all are finite on every step but the last of a failing
+    /// run) and looks for the culprit only when one is not.
+    #[inline]
     fn check_outputs(&mut self, end_time: f64) -> Result<(), ModelError> {
-        self.model.update_outputs();
-        let model = &self.model;
-        let first_non_finite = self.float_outputs.iter().find_map(|&(name, get)| {
-            let x = get(model);
-            (!x.is_finite()).then_some((name, x))
-        });
-        match first_non_finite {
-            None => Ok(()),
-            Some((name, x)) => Err(ModelError::Failed(format!(
-                "output `{name}` = {x} is not finite after the step to t = {}; the inputs or \
-                 parameters drive the model outside the range its numbers can represent",
-                end_time
-            ))),
+        if !M::STEP_UPDATES_OUTPUTS {
+            self.model.update_outputs();
         }
+        let model = &self.model;
+        let all_finite = self
+            .output_getters
+            .iter()
+            .fold(true, |ok, get| ok & get(model).is_finite());
+        if all_finite {
+            Ok(())
+        } else {
+            Err(self.non_finite_output(end_time))
+        }
+    }
+
+    /// The error of [`Instance::check_outputs`]: the first output that is not finite.
+    #[cold]
+    #[inline(never)]
+    fn non_finite_output(&self, end_time: f64) -> ModelError {
+        let model = &self.model;
+        let (name, x) = self
+            .output_names
+            .iter()
+            .zip(&self.output_getters)
+            .map(|(&name, get)| (name, get(model)))
+            .find(|(_, x)| !x.is_finite())
+            .unwrap_or(("<none>", f64::NAN));
+        ModelError::Failed(format!(
+            "output `{name}` = {x} is not finite after the step to t = {end_time}; the inputs or \
+             parameters drive the model outside the range its numbers can represent"
+        ))
     }
 
     pub fn terminate(&mut self, function: &str) -> Status {
@@ -515,8 +621,17 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// One Float64 value: the slot's getter, or the full path (time, errors).
     #[inline]
     pub fn get_f64(&mut self, function: &str, vr: u32) -> Result<f64, Status> {
+        if let Some(get) = self.f64_slots.get(vr as usize).and_then(|s| s.get) {
+            return Ok(get(&self.model));
+        }
+        self.get_f64_by_lookup(function, vr)
+    }
+
+    #[inline(never)]
+    fn get_f64_by_lookup(&mut self, function: &str, vr: u32) -> Result<f64, Status> {
         if vr == TIME_VR {
             return Ok(self.time);
         }
@@ -575,7 +690,26 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    /// Write one Float64 value. An input inside its declared range takes the slot's setter
+    /// directly (it is settable in every state `SetFloat64` is allowed in, which the caller
+    /// has checked); anything else goes through [`Instance::set_value`], which accepts or
+    /// refuses it with every check and message of the full path.
+    #[inline]
+    pub fn set_f64(&mut self, function: &str, vr: u32, x: f64) -> Result<(), Status> {
+        if let Some(slot) = self.f64_slots.get(vr as usize)
+            && let Some(set) = slot.set_input
+            && slot.lo <= x
+            && x <= slot.hi
+        {
+            set(&mut self.model, x);
+            self.dirty = true;
+            return Ok(());
+        }
+        self.set_value(function, vr, &[VarType::Float64], SetValue::F64(x))
+    }
+
     /// Write one value, with every check the standard and the model ask for.
+    #[inline(never)]
     pub fn set_value(
         &mut self,
         function: &str,
@@ -799,11 +933,14 @@ pub(crate) unsafe fn instance_mut<'a, M: FmuModel>(
     // SAFETY: by the caller's contract ptr points at a (possibly freed) Handle<M>, whose
     // memory is never released.
     let handle = unsafe { &mut *ptr.cast::<Handle<M>>() };
-    if handle.magic == FREED {
-        return Err(BadHandle::Freed);
-    }
+    // A live handle of this standard is one compare; telling a freed from a foreign one
+    // is the error path's job.
     if handle.magic != standard.magic() {
-        return Err(BadHandle::Foreign);
+        return Err(if handle.magic == FREED {
+            BadHandle::Freed
+        } else {
+            BadHandle::Foreign
+        });
     }
     handle.instance.as_deref_mut().ok_or(BadHandle::Freed)
 }
@@ -825,6 +962,8 @@ pub(crate) unsafe fn free_handle<M: FmuModel>(ptr: *mut c_void, standard: Standa
     true
 }
 
+#[cold]
+#[inline(never)]
 pub(crate) fn describe_bad_handle(function: &str, why: BadHandle) {
     // No callbacks can be reached without a live instance; stderr is all there is.
     let what = match why {

@@ -19,6 +19,10 @@
 //! - value checks: NaN/inf on any Float64, declared ranges on inputs at set time and on
 //!   parameters at `ExitInitializationMode`, then the model's own `validate`; after every
 //!   step, every Float64 output must be finite (else Error naming the first that is not);
+//! - a cheap hot path for what a master calls on every instance every step (`SetFloat64`
+//!   of the inputs, `DoStep`, `GetFloat64` of the outputs): a per-value-reference table
+//!   resolved at instantiation makes a set of an in-range input one interval test and the
+//!   setter, and a get the getter alone; anything else takes the full checks above;
 //! - FMU state get/set/free and serialization, written once for both standards
 //!   (`fmu_state.rs`): a serialized state carries a build tag (a state from another build is
 //!   rejected, not misread) and a CRC-32 (a corrupted one is rejected), and a deserialized

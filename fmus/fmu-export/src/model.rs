@@ -164,6 +164,13 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
         step_size: 1e-3,
     };
 
+    /// `true` when [`FmuModel::do_step`] ends with the outputs already computed from the
+    /// state it reached and the current inputs — exactly what
+    /// [`FmuModel::update_outputs`] would compute then — so the export layer skips its own
+    /// refresh after every step (the finiteness check of the outputs still runs). Default
+    /// `false`: the layer calls `update_outputs` after each step.
+    const STEP_UPDATES_OUTPUTS: bool = false;
+
     /// A fresh instance holding every variable's start value.
     fn new() -> Self;
 

@@ -60,6 +60,22 @@ pub(crate) const fn allowed_modes(call: Call) -> &'static [Mode] {
     }
 }
 
+/// [`allowed_modes`] as a bit set ([`Mode::bit`]): what [`Instance::require`] tests, one
+/// AND instead of a scan, computed at compile time from the same table.
+///
+/// [`Instance::require`]: crate::instance::Instance::require
+#[inline]
+pub(crate) const fn allowed_mask(call: Call) -> u8 {
+    let modes = allowed_modes(call);
+    let mut mask = 0;
+    let mut i = 0;
+    while i < modes.len() {
+        mask |= modes[i].bit();
+        i += 1;
+    }
+    mask
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,5 +110,31 @@ mod tests {
             ]
         );
         assert_eq!(allowed_modes(Call::DoStep), &[StepMode]);
+    }
+
+    #[test]
+    fn the_mask_holds_exactly_the_tables_modes() {
+        let modes = [Instantiated, Init, StepMode, StepFailed, Terminated, Error];
+        for call in [
+            Call::SetupExperiment,
+            Call::DoStep,
+            Call::Terminate,
+            Call::Reset,
+            Call::GetVariable,
+            Call::SetVariable,
+            Call::FmuState,
+            Call::SetDebugLogging,
+            Call::GetStatus,
+            Call::EnterInitializationMode,
+            Call::ExitInitializationMode,
+        ] {
+            for m in modes {
+                assert_eq!(
+                    allowed_mask(call) & m.bit() != 0,
+                    allowed_modes(call).contains(&m),
+                    "{call:?} in {m:?}"
+                );
+            }
+        }
     }
 }

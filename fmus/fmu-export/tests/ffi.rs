@@ -854,3 +854,138 @@ fn a_state_with_a_valid_checksum_but_invalid_content_is_refused_naming_the_varia
     // An untouched forgery (same bytes, recomputed checksum) is accepted.
     assert_eq!(deserialize2(&f, &forge(&good, 0.1, 0.1)), OK);
 }
+
+// ------------------------------------------------------------- the Float64 fast path
+// SetReal/SetFloat64 of an input and GetReal/GetFloat64 take a per-value-reference table
+// resolved at instantiation; everything it does not accept must reach the full checks.
+
+#[test]
+fn float64_inputs_are_accepted_up_to_their_bounds_and_refused_past_them() {
+    let cases = [
+        (1000.0, None),
+        (-1000.0, None),
+        (-0.0, None),
+        (f64::MIN_POSITIVE, None),
+        (
+            1000f64.next_up(),
+            Some("outside its allowed range [-1000, 1000] A"),
+        ),
+        (
+            (-1000f64).next_down(),
+            Some("outside its allowed range [-1000, 1000] A"),
+        ),
+        (f64::MAX, Some("outside its allowed range")),
+        (f64::INFINITY, Some("`u` set to inf; values must be finite")),
+        (
+            f64::NEG_INFINITY,
+            Some("`u` set to -inf; values must be finite"),
+        ),
+        (f64::NAN, Some("`u` set to NaN; values must be finite")),
+    ];
+    for (x, refusal) in cases {
+        let f2 = Fmu2::new();
+        f2.init();
+        let f3 = Fmu3::new(null());
+        f3.init();
+        let s3 = unsafe { fmi3::set_float64::<Lag>(f3.i, &U, 1, &x, 1) };
+        for (status, message) in [(f2.set(U, x), f2.last_message()), (s3, f3.last_message())] {
+            match refusal {
+                None => assert_eq!(status, OK, "u = {x}: {message}"),
+                Some(why) => {
+                    assert_eq!(status, ERROR, "u = {x} must be refused");
+                    assert!(message.contains(why), "u = {x}: {message}");
+                }
+            }
+        }
+        if refusal.is_none() {
+            assert_eq!(f2.get(U).to_bits(), x.to_bits());
+            assert_eq!(f2.get(GAIN_OUT), 2.0 * x, "the set marks the outputs stale");
+            // A refused value leaves the instance in Error: no more steps.
+            assert_eq!(f2.step(0.0, 0.01), OK);
+        } else {
+            assert_eq!(f2.step(0.0, 0.01), ERROR, "u = {x}: Error state");
+        }
+    }
+}
+
+#[test]
+fn float64_calls_that_are_not_in_range_inputs_get_the_full_checks() {
+    let set2 = |f: &Fmu2, vrs: &[u32], xs: &[f64]| unsafe {
+        fmi2::set_real::<Lag>(f.c, vrs.as_ptr(), vrs.len(), xs.as_ptr())
+    };
+    // Several values in one call: an input and a tunable parameter (full path, `validate`).
+    let f = Fmu2::new();
+    f.init();
+    assert_eq!(set2(&f, &[U, K], &[2.0, 4.0]), OK);
+    assert_eq!(f.get(GAIN_OUT), 8.0);
+    // Time, outputs, fixed parameters in Step Mode, other types and unknown references.
+    let refused: [(u32, &str); 5] = [
+        (
+            fmu_export::TIME_VR,
+            "`time` (value reference 0) is the independent variable",
+        ),
+        (Y, "`y` (output continuous) cannot be set in state StepMode"),
+        (
+            TAU,
+            "`tau` (parameter fixed) cannot be set in state StepMode",
+        ),
+        (
+            SHAPE_VR,
+            "value reference 8 is `shape`, a Enumeration variable",
+        ),
+        (999, "unknown value reference 999 for Lag"),
+    ];
+    for (vr, why) in refused {
+        let f = Fmu2::new();
+        f.init();
+        assert_eq!(set2(&f, &[U, vr], &[1.0, 1.0]), ERROR, "{why}");
+        assert!(f.last_message().contains(why), "{}", f.last_message());
+        assert_eq!(
+            f.get(U),
+            1.0,
+            "the values before the refused one are written"
+        );
+    }
+    // An input set before initialization reaches the outputs computed at its end.
+    let f = Fmu2::new();
+    assert_eq!(f.set(U, 3.0), OK);
+    f.init();
+    assert_eq!(f.get(GAIN_OUT), 6.0);
+    // After Terminate no variable may be set.
+    assert_eq!(unsafe { fmi2::terminate::<Lag>(f.c) }, OK);
+    assert_eq!(f.set(U, 1.0), ERROR);
+    assert!(
+        f.last_message()
+            .contains("fmi2SetReal is not allowed in state Terminated"),
+        "{}",
+        f.last_message()
+    );
+}
+
+#[test]
+fn one_float64_get_reads_time_outputs_and_inputs_and_refuses_other_references() {
+    let f = Fmu3::new(null());
+    f.init();
+    let u = 1.5;
+    unsafe { assert_eq!(fmi3::set_float64::<Lag>(f.i, &U, 1, &u, 1), OK) };
+    assert_eq!(f.step(0.0, 0.25).0, OK);
+    let vrs = [Y, fmu_export::TIME_VR, GAIN_OUT, U, TAU];
+    let mut v = [f64::NAN; 5];
+    assert_eq!(
+        unsafe { fmi3::get_float64::<Lag>(f.i, vrs.as_ptr(), 5, v.as_mut_ptr(), 5) },
+        OK
+    );
+    assert!(v[0] > 0.0 && v[0] < u, "y lags u: {}", v[0]);
+    assert_eq!(v[1..], [0.25, 3.0, 1.5, 0.1]);
+    for (vr, why) in [
+        (STEPS, "value reference 9 is `steps`, a Int32 variable"),
+        (4096, "unknown value reference 4096 for Lag"),
+    ] {
+        let mut x = 0.0;
+        assert_eq!(
+            unsafe { fmi3::get_float64::<Lag>(f.i, &vr, 1, &mut x, 1) },
+            ERROR
+        );
+        assert!(f.last_message().contains(why), "{}", f.last_message());
+    }
+}
