@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
+use crate::instance::{CheckedVrs, CoSimInstance, FmuError, SavedState, StepOutcome};
 
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Link {
@@ -11,6 +11,15 @@ pub(super) struct Link {
     pub src: usize,
     pub factor: f64,
     pub offset: f64,
+}
+
+/// A Real connection without a transformation (factor 1, offset 0; every connection of the
+/// exoskeleton systems): two slot indices, a quarter of a [`Link`]'s bytes, so a component's
+/// copies share a cache line or two.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SlotCopy {
+    pub dst: u32,
+    pub src: u32,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -27,29 +36,38 @@ fn apply_mods(store: &mut [f64], mods: &[Modifier]) {
     }
 }
 
+/// The value-reference lists of one direction of a component, one per value kind, each
+/// checked by the component's instance when the execution was built
+/// ([`CoSimInstance::check_vrs`]), so a step passes them to the FMU unexamined.
+pub(super) struct KindLists {
+    pub real: CheckedVrs,
+    pub int: CheckedVrs,
+    pub bool: CheckedVrs,
+}
+
 /// Runtime state of one component.
 pub(super) struct Comp {
     pub name: String,
     pub inst: Box<dyn CoSimInstance>,
     pub step_multiple: u64,
-    pub real_out_vrs: Vec<u32>,
+    /// Every Real, Integer and Boolean output, in slot order.
+    pub outputs: KindLists,
+    /// The outputs the run needs every step whether or not anything is recorded
+    /// (connection sources and scenario targets): the leading ones of each of
+    /// [`Comp::outputs`]' lists. The rest only feed observers (see [`Comp::get_exchanged`]).
+    pub exchanged: KindLists,
     pub real_out: Range<usize>,
-    pub int_out_vrs: Vec<u32>,
     pub int_out: Range<usize>,
-    pub bool_out_vrs: Vec<u32>,
     pub bool_out: Range<usize>,
-    /// How many of the Real, Integer and Boolean outputs (each list's leading ones) the run
-    /// needs every step whether or not anything is recorded: connection sources and
-    /// scenario targets. The rest only feed observers (see [`Comp::get_exchanged`]).
-    pub exchanged: [usize; 3],
-    pub real_in_vrs: Vec<u32>,
+    pub inputs: KindLists,
     pub real_in: Range<usize>,
-    pub int_in_vrs: Vec<u32>,
     pub int_in: Range<usize>,
-    pub bool_in_vrs: Vec<u32>,
     pub bool_in: Range<usize>,
     pub int_buf: Vec<i64>,
     pub bool_buf: Vec<bool>,
+    /// Real connections without a transformation.
+    pub copies: Vec<SlotCopy>,
+    /// Real connections with a linear transformation.
     pub real_links: Vec<Link>,
     /// Integer and Boolean links (rounded after the affine map).
     pub int_links: Vec<Link>,
@@ -66,6 +84,10 @@ pub(super) struct Comp {
 impl Comp {
     #[inline]
     pub fn set_inputs(&mut self, store: &mut [f64], ext: &[f64]) -> Result<(), FmuError> {
+        for c in &self.copies {
+            // `+ 0.0` is what the affine map 1·x + 0 gives bit for bit (−0 becomes +0).
+            store[c.dst as usize] = store[c.src as usize] + 0.0;
+        }
         for l in &self.real_links {
             store[l.dst] = l.factor * store[l.src] + l.offset;
         }
@@ -78,12 +100,13 @@ impl Comp {
         if !self.in_mods.is_empty() {
             apply_mods(store, &self.in_mods);
         }
-        if !self.real_in_vrs.is_empty() {
+        // The Real inputs' slots are contiguous: the store is the buffer of the C call.
+        if !self.inputs.real.is_empty() {
             self.inst
-                .set_real(&self.real_in_vrs, &store[self.real_in.clone()])?;
+                .set_real_checked(&self.inputs.real, &store[self.real_in.clone()])?;
         }
-        if !self.int_in_vrs.is_empty() {
-            let n = self.int_in_vrs.len();
+        if !self.inputs.int.is_empty() {
+            let n = self.inputs.int.len();
             for (b, v) in self.int_buf[..n]
                 .iter_mut()
                 .zip(&store[self.int_in.clone()])
@@ -91,10 +114,10 @@ impl Comp {
                 *b = *v as i64;
             }
             self.inst
-                .set_integer(&self.int_in_vrs, &self.int_buf[..n])?;
+                .set_integer_checked(&self.inputs.int, &self.int_buf[..n])?;
         }
-        if !self.bool_in_vrs.is_empty() {
-            let n = self.bool_in_vrs.len();
+        if !self.inputs.bool.is_empty() {
+            let n = self.inputs.bool.len();
             for (b, v) in self.bool_buf[..n]
                 .iter_mut()
                 .zip(&store[self.bool_in.clone()])
@@ -102,7 +125,7 @@ impl Comp {
                 *b = *v != 0.0;
             }
             self.inst
-                .set_boolean(&self.bool_in_vrs, &self.bool_buf[..n])?;
+                .set_boolean_checked(&self.inputs.bool, &self.bool_buf[..n])?;
         }
         Ok(())
     }
@@ -110,12 +133,19 @@ impl Comp {
     /// Reads every output into the store.
     #[inline]
     pub fn get_outputs(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
-        let all = [
-            self.real_out_vrs.len(),
-            self.int_out_vrs.len(),
-            self.bool_out_vrs.len(),
-        ];
-        self.fetch(store, all)
+        fetch(
+            self.inst.as_mut(),
+            &self.outputs,
+            self.real_out.start,
+            self.int_out.start,
+            self.bool_out.start,
+            (&mut self.int_buf, &mut self.bool_buf),
+            store,
+        )?;
+        if !self.out_mods.is_empty() {
+            apply_mods(store, &self.out_mods);
+        }
+        Ok(())
     }
 
     /// Reads only the outputs the run needs every step (connection sources, scenario
@@ -123,33 +153,15 @@ impl Comp {
     /// only to be overwritten unread at the next step.
     #[inline]
     pub fn get_exchanged(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
-        self.fetch(store, self.exchanged)
-    }
-
-    /// Reads the first `n[0]` Real, `n[1]` Integer and `n[2]` Boolean outputs.
-    #[inline]
-    fn fetch(&mut self, store: &mut [f64], [nr, ni, nb]: [usize; 3]) -> Result<(), FmuError> {
-        if nr > 0 {
-            let at = self.real_out.start;
-            self.inst
-                .get_real(&self.real_out_vrs[..nr], &mut store[at..at + nr])?;
-        }
-        if ni > 0 {
-            self.inst
-                .get_integer(&self.int_out_vrs[..ni], &mut self.int_buf[..ni])?;
-            let at = self.int_out.start;
-            for (s, v) in store[at..at + ni].iter_mut().zip(&self.int_buf[..ni]) {
-                *s = *v as f64;
-            }
-        }
-        if nb > 0 {
-            self.inst
-                .get_boolean(&self.bool_out_vrs[..nb], &mut self.bool_buf[..nb])?;
-            let at = self.bool_out.start;
-            for (s, v) in store[at..at + nb].iter_mut().zip(&self.bool_buf[..nb]) {
-                *s = if *v { 1.0 } else { 0.0 };
-            }
-        }
+        fetch(
+            self.inst.as_mut(),
+            &self.exchanged,
+            self.real_out.start,
+            self.int_out.start,
+            self.bool_out.start,
+            (&mut self.int_buf, &mut self.bool_buf),
+            store,
+        )?;
         if !self.out_mods.is_empty() {
             apply_mods(store, &self.out_mods);
         }
@@ -161,7 +173,7 @@ impl Comp {
     #[inline]
     pub fn outputs_finite(&self, store: &[f64], exchanged_only: bool) -> bool {
         let end = if exchanged_only {
-            self.real_out.start + self.exchanged[0]
+            self.real_out.start + self.exchanged.real.len()
         } else {
             self.real_out.end
         };
@@ -170,6 +182,7 @@ impl Comp {
             .all(|v| v.is_finite())
     }
 
+    /// Steps the FMU, timing the call when `profile`.
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64, profile: bool) -> Result<StepOutcome, FmuError> {
         self.steps += 1;
@@ -182,6 +195,39 @@ impl Comp {
             self.inst.do_step(t, h)
         }
     }
+}
+
+/// Reads the outputs of `lists` into the store, Reals straight into their slots (from
+/// `real_at` on), Integers and Booleans through the conversion buffers `bufs`.
+#[inline]
+fn fetch(
+    inst: &mut dyn CoSimInstance,
+    lists: &KindLists,
+    real_at: usize,
+    int_at: usize,
+    bool_at: usize,
+    (int_buf, bool_buf): (&mut [i64], &mut [bool]),
+    store: &mut [f64],
+) -> Result<(), FmuError> {
+    let nr = lists.real.len();
+    if nr > 0 {
+        inst.get_real_checked(&lists.real, &mut store[real_at..real_at + nr])?;
+    }
+    let ni = lists.int.len();
+    if ni > 0 {
+        inst.get_integer_checked(&lists.int, &mut int_buf[..ni])?;
+        for (s, v) in store[int_at..int_at + ni].iter_mut().zip(&int_buf[..ni]) {
+            *s = *v as f64;
+        }
+    }
+    let nb = lists.bool.len();
+    if nb > 0 {
+        inst.get_boolean_checked(&lists.bool, &mut bool_buf[..nb])?;
+        for (s, v) in store[bool_at..bool_at + nb].iter_mut().zip(&bool_buf[..nb]) {
+            *s = if *v { 1.0 } else { 0.0 };
+        }
+    }
+    Ok(())
 }
 
 /// A cheap monotonic counter for per-component doStep timing. Reading the OS clock twice

@@ -15,9 +15,12 @@
 //! scenario targets) come first. A run with no observer reads only those after each step
 //! (the rest would be fetched from the FMU just to be overwritten unread) and reads every
 //! output once at the end, so [`Execution::value`] and the summary still see them all;
-//! the non-finite check then covers the outputs that can spread through connections. The
-//! import layer checks a repeated value-reference list once (see `import::fmi3`), so a
-//! step costs a few C calls per component and no allocation (`tests/no_alloc.rs`).
+//! the non-finite check then covers the outputs that can spread through connections. Each
+//! component's value-reference lists are checked by its instance once, when the execution
+//! is built ([`crate::instance::CheckedVrs`]: a wrong reference fails the set-up naming
+//! the component), so a step passes them to the FMU unexamined and costs a few C calls
+//! per component and no allocation (`tests/no_alloc.rs`). Connections without a
+//! transformation (all of the exoskeleton's) are plain slot copies.
 //!
 //! # Semantics
 //!

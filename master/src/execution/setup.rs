@@ -4,7 +4,7 @@
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
-use super::component::{Comp, Link};
+use super::component::{Comp, KindLists, Link, SlotCopy};
 use super::manipulators::{ResolvedEvent, Target};
 use super::{ExecError, fmu_err};
 use crate::execution::ExecutionConfig;
@@ -338,31 +338,55 @@ impl Slots {
                 self.layout.variables.push(v);
             }
         }
-        let inst = c
+        let mut inst = c
             .model
             .instantiate(&c.name, config.fmu_logging)
             .map_err(fmu_err(format!("instantiating component '{}'", c.name)))?;
+        // Every list a step passes is checked here, once: a wrong value reference fails
+        // the set-up naming the component, not a step.
+        let mut check = |kind: ValueKind, what: &str, vrs: &[u32]| {
+            inst.check_vrs(kind, vrs).map_err(fmu_err(format!(
+                "component '{}': checking its {what}",
+                c.name
+            )))
+        };
+        let outputs_of = |vrs: &[u32], hot: usize| (vrs.to_vec(), vrs[..hot].to_vec());
+        let (real_all, real_hot) = outputs_of(&real_out_vrs, real_hot);
+        let (int_all, int_hot) = outputs_of(&int_out_vrs, int_hot);
+        let (bool_all, bool_hot) = outputs_of(&bool_out_vrs, bool_hot);
+        let outputs = KindLists {
+            real: check(ValueKind::Real, "Real outputs", &real_all)?,
+            int: check(ValueKind::Integer, "Integer outputs", &int_all)?,
+            bool: check(ValueKind::Boolean, "Boolean outputs", &bool_all)?,
+        };
+        let exchanged = KindLists {
+            real: check(ValueKind::Real, "connected Real outputs", &real_hot)?,
+            int: check(ValueKind::Integer, "connected Integer outputs", &int_hot)?,
+            bool: check(ValueKind::Boolean, "connected Boolean outputs", &bool_hot)?,
+        };
+        let inputs = KindLists {
+            real: check(ValueKind::Real, "Real inputs", &real_in_vrs)?,
+            int: check(ValueKind::Integer, "Integer inputs", &int_in_vrs)?,
+            bool: check(ValueKind::Boolean, "Boolean inputs", &bool_in_vrs)?,
+        };
         let nint = int_in_vrs.len().max(int_out_vrs.len());
         let nbool = bool_in_vrs.len().max(bool_out_vrs.len());
         Ok(Comp {
             name: c.name.clone(),
             inst,
             step_multiple: u64::from(c.step_multiple.max(1)),
-            real_out_vrs,
+            outputs,
+            exchanged,
             real_out,
-            int_out_vrs,
             int_out,
-            bool_out_vrs,
             bool_out,
-            exchanged: [real_hot, int_hot, bool_hot],
-            real_in_vrs,
+            inputs,
             real_in,
-            int_in_vrs,
             int_in,
-            bool_in_vrs,
             bool_in,
             int_buf: vec![0; nint],
             bool_buf: vec![false; nbool],
+            copies: Vec::new(),
             real_links: Vec::new(),
             int_links: Vec::new(),
             externals: Vec::new(),
@@ -408,8 +432,14 @@ pub(super) fn link_connections(
             offset: c.transform.offset,
         };
         let comp = &mut comps[c.to.component];
-        match c.kind {
-            ValueKind::Real => comp.real_links.push(link),
+        let slots = u32::try_from(link.dst)
+            .ok()
+            .zip(u32::try_from(link.src).ok());
+        match (c.kind, slots) {
+            (ValueKind::Real, Some((dst, src))) if link.factor == 1.0 && link.offset == 0.0 => {
+                comp.copies.push(SlotCopy { dst, src });
+            }
+            (ValueKind::Real, _) => comp.real_links.push(link),
             _ => comp.int_links.push(link),
         }
     }

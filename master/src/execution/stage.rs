@@ -69,9 +69,11 @@ impl Stage<'_> {
     }
 
     /// Whether component `ci` steps at macro step `n` (its step multiple divides `n`).
+    /// Most components step every macro step: they skip the integer division.
     #[inline]
     pub fn is_active(&self, ci: usize, n: u64) -> bool {
-        n.is_multiple_of(self.comps[ci].step_multiple)
+        let k = self.comps[ci].step_multiple;
+        k == 1 || n.is_multiple_of(k)
     }
 
     /// The start time of macro step `n`.
@@ -84,7 +86,13 @@ impl Stage<'_> {
     /// sub-steps (step rejection retries a step in 2, 4, 8, … parts).
     #[inline]
     pub fn sub_step(&self, ci: usize, n: u64, parts: u64) -> f64 {
-        self.clock.comp_step(n, self.comps[ci].step_multiple) / parts as f64
+        let step = self.clock.comp_step(n, self.comps[ci].step_multiple);
+        // A step not being retried is not divided (a division per component and step).
+        if parts == 1 {
+            step
+        } else {
+            step / parts as f64
+        }
     }
 
     /// Evaluates component `ci`'s links and external inputs and sets its inputs.

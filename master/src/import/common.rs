@@ -47,6 +47,7 @@ impl Guard {
     }
 
     /// OK and Warning pass; anything else is an error naming the call (Fatal latches).
+    #[inline]
     pub fn check(&mut self, function: &'static str, status: c_int) -> Result<(), FmuError> {
         match status {
             OK | WARNING => Ok(()),
@@ -98,15 +99,22 @@ impl Guard {
     }
 
     /// Refuses any call after a Fatal status.
+    #[inline]
     pub fn alive(&self, function: &'static str) -> Result<(), FmuError> {
         if self.fatal {
-            Err(self.other(format!(
-                "{function}: not called, the FMU reported {}Fatal earlier",
-                self.version
-            )))
+            Err(self.dead(function))
         } else {
             Ok(())
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn dead(&self, function: &'static str) -> FmuError {
+        self.other(format!(
+            "{function}: not called, the FMU reported {}Fatal earlier",
+            self.version
+        ))
     }
 
     /// The function to call, once the instance is alive and the FMU exports it.

@@ -10,8 +10,12 @@ use super::common::{
 };
 use super::logging::{self, Fmi2LogEnv, LogContext};
 use super::{Claim, ImportError};
-use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
-use crate::model_description::{CoSimulationCapabilities, ModelDescription};
+use crate::instance::{
+    CheckedVrs, CoSimInstance, FmuError, InstanceId, Resolved, SavedState, StepOutcome,
+};
+use crate::model_description::{
+    CoSimulationCapabilities, DeclaredType, ModelDescription, ValueKind,
+};
 
 type Component = *mut c_void;
 type Vr = u32; // fmi2ValueReference = unsigned int
@@ -122,6 +126,9 @@ enum Phase {
     Terminated,
 }
 
+const SET_REAL: &str = "fmi2SetReal";
+const GET_REAL: &str = "fmi2GetReal";
+
 /// One FMI 2.0 co-simulation instance.
 pub struct Fmi2Instance {
     api: Api,
@@ -129,6 +136,8 @@ pub struct Fmi2Instance {
     env: *mut Env,
     /// Name, Fatal latch and FMU states.
     guard: Guard,
+    /// Marks the value-reference lists this instance checked ([`CheckedVrs`]).
+    id: InstanceId,
     phase: Phase,
     // Strings passed to fmi2Instantiate: kept, since some FMUs keep the pointers.
     _c_strings: [CString; 3],
@@ -202,6 +211,7 @@ impl Fmi2Instance {
             component,
             env,
             guard: Guard::new(instance_name, "fmi2"),
+            id: InstanceId::fresh(),
             phase: Phase::Instantiated,
             _c_strings: [c_name, c_guid, c_resources],
             ints: Vec::new(),
@@ -237,19 +247,78 @@ impl Fmi2Instance {
 
 impl CoSimInstance for Fmi2Instance {
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
-        const F: &str = "fmi2SetReal";
         let f = self
             .guard
-            .prepare_values(F, self.api.set_real, vrs.len(), values.len())?;
-        self.guard.set_direct(F, f, self.component, vrs, values)
+            .prepare_values(SET_REAL, self.api.set_real, vrs.len(), values.len())?;
+        self.guard
+            .set_direct(SET_REAL, f, self.component, vrs, values)
     }
 
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
-        const F: &str = "fmi2GetReal";
         let f = self
             .guard
-            .prepare_values(F, self.api.get_real, vrs.len(), values.len())?;
-        self.guard.get_direct(F, f, self.component, vrs, values)
+            .prepare_values(GET_REAL, self.api.get_real, vrs.len(), values.len())?;
+        self.guard
+            .get_direct(GET_REAL, f, self.component, vrs, values)
+    }
+
+    /// FMI 2.0 value references are unique per base type (a Real and an Integer may share
+    /// one), so a list is checked against the variables of its kind; Integer and
+    /// Enumeration variables both travel through `fmi2GetInteger`/`fmi2SetInteger`.
+    fn check_vrs(&mut self, kind: ValueKind, vrs: &[u32]) -> Result<CheckedVrs, FmuError> {
+        let ty = match kind {
+            ValueKind::Real => DeclaredType::Real,
+            ValueKind::Integer => DeclaredType::Integer,
+            ValueKind::Boolean => DeclaredType::Boolean,
+            // No checked accessors for the other kinds: their lists stay unchecked.
+            _ => return Ok(CheckedVrs::unchecked(kind, vrs)),
+        };
+        if vrs.is_empty() {
+            return Ok(CheckedVrs::unchecked(kind, vrs));
+        }
+        let md = self.fmu.model_description();
+        for &vr in vrs {
+            let mut same_vr = md.variables.iter().filter(|v| v.value_reference == vr);
+            if !same_vr.clone().any(|v| v.declared_type.kind() == kind) {
+                return Err(self.guard.other(match same_vr.next() {
+                    Some(v) => format!(
+                        "value-reference list: value reference {vr} is a {:?} variable, not {kind:?}",
+                        v.declared_type
+                    ),
+                    None => format!(
+                        "value-reference list: value reference {vr} is not a variable of this FMU"
+                    ),
+                }));
+            }
+        }
+        Ok(CheckedVrs::checked(
+            self.id,
+            kind,
+            vrs,
+            Resolved::Uniform(ty),
+        ))
+    }
+
+    fn set_real_checked(&mut self, vrs: &CheckedVrs, values: &[f64]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Real, values.len()) {
+            Some(_) => {
+                let f = self.guard.prepare(SET_REAL, self.api.set_real)?;
+                self.guard
+                    .set_direct(SET_REAL, f, self.component, vrs.vrs(), values)
+            }
+            None => self.set_real(vrs.vrs(), values),
+        }
+    }
+
+    fn get_real_checked(&mut self, vrs: &CheckedVrs, values: &mut [f64]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Real, values.len()) {
+            Some(_) => {
+                let f = self.guard.prepare(GET_REAL, self.api.get_real)?;
+                self.guard
+                    .get_direct(GET_REAL, f, self.component, vrs.vrs(), values)
+            }
+            None => self.get_real(vrs.vrs(), values),
+        }
     }
 
     fn set_integer(&mut self, vrs: &[u32], values: &[i64]) -> Result<(), FmuError> {

@@ -9,7 +9,9 @@ use super::common::{
 };
 use super::logging::{self, LogContext};
 use super::{Claim, ImportError, check_len};
-use crate::instance::{CoSimInstance, FmuError, SavedState, StepOutcome};
+use crate::instance::{
+    CheckedVrs, CoSimInstance, FmuError, InstanceId, Resolved, SavedState, StepOutcome,
+};
 use crate::model_description::{
     CoSimulationCapabilities, DeclaredType, ModelDescription, ValueKind,
 };
@@ -162,6 +164,8 @@ pub struct Fmi3Instance {
     env: *mut LogContext,
     /// Name, Fatal latch and FMU states.
     guard: Guard,
+    /// Marks the value-reference lists this instance checked ([`CheckedVrs`]).
+    id: InstanceId,
     phase: Phase,
     /// Declared type of every (scalar) variable, by value reference (unique in FMI 3.0).
     types: TypeTable,
@@ -253,6 +257,9 @@ struct TypeGroup {
     vrs: Vec<u32>,
     positions: Vec<usize>,
 }
+
+const SET_BOOLEAN: &str = "fmi3SetBoolean";
+const GET_BOOLEAN: &str = "fmi3GetBoolean";
 
 /// How many lists an instance remembers; a master asks for a handful per instance, and
 /// beyond the limit a list is checked (and split) afresh on each call: correct, slower.
@@ -391,6 +398,7 @@ impl Fmi3Instance {
             instance,
             env,
             guard: Guard::new(instance_name, "fmi3"),
+            id: InstanceId::fresh(),
             phase: Phase::Instantiated,
             types,
             lists: Vec::new(),
@@ -555,6 +563,7 @@ impl Fmi3Instance {
         result
     }
 
+    #[inline]
     fn get_real_typed(
         &mut self,
         ty: DeclaredType,
@@ -577,6 +586,7 @@ impl Fmi3Instance {
         }
     }
 
+    #[inline]
     fn set_real_typed(
         &mut self,
         ty: DeclaredType,
@@ -723,6 +733,58 @@ impl Fmi3Instance {
         result
     }
 
+    /// `fmi3SetBoolean` of a list already checked to be Boolean variables.
+    fn set_boolean_with(
+        &mut self,
+        f: SetFn<bool>,
+        vrs: &[u32],
+        values: &[bool],
+    ) -> Result<(), FmuError> {
+        check_len(&self.guard.name, SET_BOOLEAN, vrs.len(), values.len())?;
+        // SAFETY: both buffers hold vrs.len() elements (checked above); Rust bool has C99
+        // bool's ABI.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                vrs.len(),
+            )
+        };
+        self.guard.check(SET_BOOLEAN, s)
+    }
+
+    /// `fmi3GetBoolean` of a list already checked to be Boolean variables.
+    fn get_boolean_with(
+        &mut self,
+        f: GetFn<bool>,
+        vrs: &[u32],
+        values: &mut [bool],
+    ) -> Result<(), FmuError> {
+        check_len(&self.guard.name, GET_BOOLEAN, vrs.len(), values.len())?;
+        // Read into bytes first: an FMU writing a value other than 0/1 must not produce an
+        // invalid Rust bool.
+        let buf = &mut self.scratch.u8;
+        buf.clear();
+        buf.resize(vrs.len(), 0);
+        // SAFETY: the buffer holds vrs.len() one-byte bools.
+        let s = unsafe {
+            f(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                buf.as_mut_ptr().cast::<bool>(),
+                vrs.len(),
+            )
+        };
+        self.guard.check(GET_BOOLEAN, s)?;
+        for (o, b) in values.iter_mut().zip(&self.scratch.u8) {
+            *o = *b != 0;
+        }
+        Ok(())
+    }
+
     fn check_kind(&self, vrs: &[u32], ty: DeclaredType, op: &str) -> Result<(), FmuError> {
         for &vr in vrs {
             match self.types.get(vr) {
@@ -783,52 +845,111 @@ impl CoSimInstance for Fmi3Instance {
     }
 
     fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
-        const F: &str = "fmi3SetBoolean";
-        let f = self
-            .guard
-            .prepare_values(F, self.api.set_boolean, vrs.len(), values.len())?;
+        let f = self.guard.prepare_values(
+            SET_BOOLEAN,
+            self.api.set_boolean,
+            vrs.len(),
+            values.len(),
+        )?;
         // Boolean is the only declared type of value kind Boolean.
-        self.check_list(vrs, ValueKind::Boolean, F)?;
-        // SAFETY: both buffers hold vrs.len() elements; Rust bool has C99 bool's ABI.
-        let s = unsafe {
-            f(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                vrs.len(),
-            )
-        };
-        self.guard.check(F, s)
+        self.check_list(vrs, ValueKind::Boolean, SET_BOOLEAN)?;
+        self.set_boolean_with(f, vrs, values)
     }
 
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmuError> {
-        const F: &str = "fmi3GetBoolean";
-        let f = self
-            .guard
-            .prepare_values(F, self.api.get_boolean, vrs.len(), values.len())?;
+        let f = self.guard.prepare_values(
+            GET_BOOLEAN,
+            self.api.get_boolean,
+            vrs.len(),
+            values.len(),
+        )?;
         // Boolean is the only declared type of value kind Boolean.
-        self.check_list(vrs, ValueKind::Boolean, F)?;
-        // Read into bytes first: an FMU writing a value other than 0/1 must not produce an
-        // invalid Rust bool.
-        let buf = &mut self.scratch.u8;
-        buf.clear();
-        buf.resize(vrs.len(), 0);
-        // SAFETY: the buffer holds vrs.len() one-byte bools.
-        let s = unsafe {
-            f(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                buf.as_mut_ptr().cast::<bool>(),
-                vrs.len(),
-            )
-        };
-        self.guard.check(F, s)?;
-        for (o, b) in values.iter_mut().zip(&self.scratch.u8) {
-            *o = *b != 0;
+        self.check_list(vrs, ValueKind::Boolean, GET_BOOLEAN)?;
+        self.get_boolean_with(f, vrs, values)
+    }
+
+    fn check_vrs(&mut self, kind: ValueKind, vrs: &[u32]) -> Result<CheckedVrs, FmuError> {
+        const OP: &str = "value-reference list";
+        if vrs.is_empty() {
+            return Ok(CheckedVrs::unchecked(kind, vrs));
         }
-        Ok(())
+        let resolved = match self.uniform_type(vrs, kind, OP)? {
+            Some(ty) => Resolved::Uniform(ty),
+            None => {
+                // Split by type now, so that the first step finds the split remembered.
+                self.check_list(vrs, kind, OP)?;
+                Resolved::Mixed
+            }
+        };
+        Ok(CheckedVrs::checked(self.id, kind, vrs, resolved))
+    }
+
+    fn set_real_checked(&mut self, vrs: &CheckedVrs, values: &[f64]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Real, values.len()) {
+            Some(ty) => {
+                self.guard.alive("set_real")?;
+                self.set_real_typed(ty, vrs.vrs(), values)
+            }
+            None => self.set_real(vrs.vrs(), values),
+        }
+    }
+
+    fn get_real_checked(&mut self, vrs: &CheckedVrs, values: &mut [f64]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Real, values.len()) {
+            Some(ty) => {
+                self.guard.alive("get_real")?;
+                self.get_real_typed(ty, vrs.vrs(), values)
+            }
+            None => self.get_real(vrs.vrs(), values),
+        }
+    }
+
+    fn set_integer_checked(&mut self, vrs: &CheckedVrs, values: &[i64]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Integer, values.len()) {
+            Some(ty) => {
+                self.guard.alive("set_integer")?;
+                self.set_int_typed(ty, vrs.vrs(), values)
+            }
+            None => self.set_integer(vrs.vrs(), values),
+        }
+    }
+
+    fn get_integer_checked(
+        &mut self,
+        vrs: &CheckedVrs,
+        values: &mut [i64],
+    ) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Integer, values.len()) {
+            Some(ty) => {
+                self.guard.alive("get_integer")?;
+                self.get_int_typed(ty, vrs.vrs(), values)
+            }
+            None => self.get_integer(vrs.vrs(), values),
+        }
+    }
+
+    fn set_boolean_checked(&mut self, vrs: &CheckedVrs, values: &[bool]) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Boolean, values.len()) {
+            Some(_) => {
+                let f = self.guard.prepare(SET_BOOLEAN, self.api.set_boolean)?;
+                self.set_boolean_with(f, vrs.vrs(), values)
+            }
+            None => self.set_boolean(vrs.vrs(), values),
+        }
+    }
+
+    fn get_boolean_checked(
+        &mut self,
+        vrs: &CheckedVrs,
+        values: &mut [bool],
+    ) -> Result<(), FmuError> {
+        match vrs.uniform_for(self.id, ValueKind::Boolean, values.len()) {
+            Some(_) => {
+                let f = self.guard.prepare(GET_BOOLEAN, self.api.get_boolean)?;
+                self.get_boolean_with(f, vrs.vrs(), values)
+            }
+            None => self.get_boolean(vrs.vrs(), values),
+        }
     }
 
     fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), FmuError> {

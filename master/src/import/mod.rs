@@ -23,11 +23,14 @@
 //! back in request order. An instance remembers the lists it was asked for (a master asks
 //! for the same few every step): a repeated list is recognised by comparing its contents
 //! and is neither checked nor regrouped again, and conversion buffers are reused, so a get
-//! or set allocates nothing and costs no lookup per value reference. After an Error status
-//! the instance is in the standard's Error state and `terminate` (also when dropped) is not
-//! called; a successful `reset` or state restore leaves it. UInt64 values above `i64::MAX`
-//! travel as their two's-complement
-//! bit pattern in the `i64`. Integer values that do not fit the declared type are rejected
+//! or set allocates nothing and costs no lookup per value reference. A caller that knows its
+//! lists in advance (the execution) has them checked once with
+//! [`CoSimInstance::check_vrs`] and passes the [`crate::instance::CheckedVrs`] to the
+//! `*_checked` accessors, which skip even that comparison: the instance recognises its own
+//! checked lists by its id and sends any other list down the checking path. After an
+//! Error status the instance is in the standard's Error state and `terminate` (also when
+//! dropped) is not called; a successful `reset` or state restore leaves it. UInt64 values
+//! above `i64::MAX` travel as their two's-complement bit pattern in the `i64`. Integer values that do not fit the declared type are rejected
 //! with an error instead of being truncated.
 
 pub mod archive;
@@ -477,7 +480,9 @@ fn unpack(path: &Path) -> Result<tempfile::TempDir, ImportError> {
     })
 }
 
-/// Check a value buffer against its value-reference list (release builds too).
+/// Check a value buffer against its value-reference list (release builds too). Inlined:
+/// on the hot path it is one comparison; the error is built out of line.
+#[inline]
 fn check_len(
     instance: &str,
     function: &'static str,
@@ -487,10 +492,16 @@ fn check_len(
     if vrs == values {
         Ok(())
     } else {
-        Err(FmuError::Other {
-            instance: instance.to_string(),
-            message: format!("{function}: {vrs} value references but a buffer of {values} values"),
-        })
+        Err(wrong_len(instance, function, vrs, values))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_len(instance: &str, function: &'static str, vrs: usize, values: usize) -> FmuError {
+    FmuError::Other {
+        instance: instance.to_string(),
+        message: format!("{function}: {vrs} value references but a buffer of {values} values"),
     }
 }
 
