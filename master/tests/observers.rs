@@ -68,47 +68,58 @@ fn indexed_messages(bytes: &[u8]) -> Vec<(String, u64, serde_json::Value)> {
 }
 
 #[test]
-fn mcap_chunks_are_zstd_compressed_and_much_smaller_than_uncompressed() {
+fn mcap_chunks_are_lz4_or_zstd_compressed_and_much_smaller_than_uncompressed() {
     let dir = tempfile::tempdir().unwrap();
-    let z = dir.path().join("z.mcap");
     let raw = dir.path().join("raw.mcap");
     let n = 60_000;
-    write_mcap(&z, n, McapObserver::new(&z));
     write_mcap(
         &raw,
         n,
         McapObserver::new(&raw).with_compression(McapCompression::None),
     );
-    let zb = std::fs::read(&z).unwrap();
     let rb = std::fs::read(&raw).unwrap();
-    let summary = mcap::Summary::read(&zb).unwrap().unwrap();
-    assert!(summary.chunk_indexes.len() > 1, "several chunks");
-    for c in &summary.chunk_indexes {
-        assert_eq!(c.compression, "zstd");
-        assert!(
-            c.uncompressed_size <= exocosim::observer::CHUNK_SIZE as u64 + 4096,
-            "chunks are closed by size: {}",
-            c.uncompressed_size
-        );
-    }
-    assert!(
-        zb.len() * 2 < rb.len(),
-        "zstd {} B vs raw {} B",
-        zb.len(),
-        rb.len()
-    );
-    // Same content either way, every row on both channels.
-    let a = indexed_messages(&zb);
     let b = indexed_messages(&rb);
-    assert_eq!(a.len(), 2 * n);
-    assert_eq!(a, b);
-    let arm: Vec<_> = a.iter().filter(|m| m.0 == "arm").collect();
-    let (t, v) = row(1234);
-    assert_eq!(arm[1234].1, (t * 1e9).round() as u64);
-    assert_eq!(arm[1234].2["q1"].as_f64().unwrap(), v[0]);
-    let ctl: Vec<_> = a.iter().filter(|m| m.0 == "ctl").collect();
-    assert_eq!(ctl[1233].2["on"], serde_json::Value::Bool(true));
-    assert_eq!(ctl[1233].2["time"].as_f64().unwrap(), row(1233).0);
+    // The default (lz4) and zstd; at most these fractions of the uncompressed file.
+    for (compression, name, at_most) in [
+        (None, "lz4", 0.6),
+        (Some(McapCompression::Zstd), "zstd", 0.5),
+    ] {
+        let z = dir.path().join(format!("{name}.mcap"));
+        let obs = McapObserver::new(&z);
+        write_mcap(
+            &z,
+            n,
+            compression.map_or(obs, |c| McapObserver::new(&z).with_compression(c)),
+        );
+        let zb = std::fs::read(&z).unwrap();
+        let summary = mcap::Summary::read(&zb).unwrap().unwrap();
+        assert!(summary.chunk_indexes.len() > 1, "several chunks");
+        for c in &summary.chunk_indexes {
+            assert_eq!(c.compression, name);
+            assert!(
+                c.uncompressed_size <= exocosim::observer::CHUNK_SIZE as u64 + 4096,
+                "chunks are closed by size: {}",
+                c.uncompressed_size
+            );
+        }
+        assert!(
+            (zb.len() as f64) < at_most * rb.len() as f64,
+            "{name} {} B vs raw {} B",
+            zb.len(),
+            rb.len()
+        );
+        // Same content either way, every row on both channels.
+        let a = indexed_messages(&zb);
+        assert_eq!(a.len(), 2 * n);
+        assert_eq!(a, b);
+        let arm: Vec<_> = a.iter().filter(|m| m.0 == "arm").collect();
+        let (t, v) = row(1234);
+        assert_eq!(arm[1234].1, (t * 1e9).round() as u64);
+        assert_eq!(arm[1234].2["q1"].as_f64().unwrap(), v[0]);
+        let ctl: Vec<_> = a.iter().filter(|m| m.0 == "ctl").collect();
+        assert_eq!(ctl[1233].2["on"], serde_json::Value::Bool(true));
+        assert_eq!(ctl[1233].2["time"].as_f64().unwrap(), row(1233).0);
+    }
 }
 
 /// Reads `bytes` start to end with every CRC check of the `mcap` crate's linear reader on

@@ -1,5 +1,5 @@
 """Reading exocosim's MCAP results with the independent Python readers: `mcap` for the file
-(summary, chunk indexes, zstd chunks) and `mcap-ros2-support` for the CDR messages, decoded
+(summary, chunk indexes, lz4 or zstd chunks) and `mcap-ros2-support` for the CDR messages, decoded
 from each channel's `ros2msg` schema alone; JSON channels (the Foxglove frames and scene)
 with `json`.
 

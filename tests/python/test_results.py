@@ -42,12 +42,13 @@ def indexed_messages(path):
     return read_messages(path)
 
 
-def test_mcap_of_the_chirp_is_zstd_compressed_and_agrees_with_csv(tmp_path):
+def test_mcap_of_the_chirp_is_lz4_compressed_and_agrees_with_csv(tmp_path):
     csv_out, mcap_out = tmp_path / "chirp.csv", tmp_path / "chirp.mcap"
     exocosim("run", CHIRP, "--stop-time", "5", "-o", csv_out, "-o", mcap_out, "--quiet")
     names, rows = read_csv(csv_out)
     msgs, summary = indexed_messages(mcap_out)
-    assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+    # lz4 frames, decompressed by the reader through the `lz4` package.
+    assert {c.compression for c in summary.chunk_indexes} == {"lz4"}
     for ch in summary.channels.values():
         assert ch.message_encoding == "cdr", ch.topic
         assert summary.schemas[ch.schema_id].encoding == "ros2msg"

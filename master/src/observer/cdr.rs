@@ -3,8 +3,11 @@
 //!
 //! Formatting numbers as JSON text was most of what an MCAP row cost; CDR is the values'
 //! own bytes at fixed offsets. A [`Template`] is one message laid out once (encapsulation
-//! header, padding, strings, sequence lengths, zeros where values go) plus the offsets of
-//! its values, so writing a row is copying eight bytes per value into place. Foxglove,
+//! header, padding, strings, sequence lengths, zeros where values go) plus where its values
+//! go, runs of `float64`s from consecutive row columns as one piece. A message is written
+//! by copying the layout into the chunk being assembled and writing the values into the
+//! copy (filling a template first and copying it after cost more: the copy read back bytes
+//! just stored, which the CPU forwards slowly). Foxglove,
 //! the `mcap` CLI and `mcap-ros2-support` decode these messages from the schema alone.
 //!
 //! The wire format is plain little-endian CDR (XCDR1, as ROS 2 writes it): a 4-byte
@@ -125,48 +128,114 @@ impl Builder {
         self
     }
 
+    /// The layout and its value slots, runs of `float64`s from consecutive row columns
+    /// merged (a component's message is its encapsulation header, `time`, then one run).
     pub fn finish(&mut self) -> Template {
+        let mut pieces: Vec<Piece> = Vec::new();
+        for (at, v) in std::mem::take(&mut self.slots) {
+            match (v, pieces.last_mut()) {
+                // Right after the run's last value (no padding between) and from the next
+                // column: the run grows.
+                (
+                    Value::Real(c),
+                    Some(Piece::Reals {
+                        at: run_at,
+                        column,
+                        count,
+                    }),
+                ) if c == *column + *count && at == *run_at + 8 * *count => {
+                    *count += 1;
+                }
+                (Value::Real(c), _) => pieces.push(Piece::Reals {
+                    at,
+                    column: c,
+                    count: 1,
+                }),
+                (value, _) => pieces.push(Piece::Slot { at, value }),
+            }
+        }
         Template {
             bytes: std::mem::take(&mut self.bytes),
-            slots: std::mem::take(&mut self.slots),
+            pieces,
         }
     }
 }
 
-/// One message layout with its value slots; [`Template::fill`] writes a row into it.
+/// Where a [`Template`]'s values go.
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    /// `count` `float64`s from row columns `column..column + count`, at byte `at`.
+    Reals {
+        at: usize,
+        column: usize,
+        count: usize,
+    },
+    /// Any other value, at byte `at`.
+    Slot { at: usize, value: Value },
+}
+
+/// One message layout with its value slots.
+///
+/// A message is written by copying [`Template::bytes`] into place (one copy of bytes the
+/// CPU has not just stored) and then [`Template::patch`]ing the values into the copy, so
+/// nothing is read back right after being written.
 #[derive(Debug, Clone)]
 pub(crate) struct Template {
+    /// The layout with zeros where the values go.
     bytes: Vec<u8>,
-    slots: Vec<(usize, Value)>,
+    pieces: Vec<Piece>,
 }
 
 impl Template {
-    /// The message for one row `[time, values…]`.
-    pub fn fill(&mut self, row: &[f64]) -> &[u8] {
-        let ns = (row[0] * 1e9).round().max(0.0) as u64;
-        for &(at, v) in &self.slots {
-            match v {
-                Value::Real(c) => put(&mut self.bytes, at, row[c].to_le_bytes()),
-                Value::Integer(c) => put(&mut self.bytes, at, (row[c] as i64).to_le_bytes()),
-                Value::Boolean(c) => self.bytes[at] = u8::from(row[c] != 0.0),
-                Value::Missing => put(&mut self.bytes, at, f64::NAN.to_le_bytes()),
-                Value::StampSec => {
-                    let sec = i32::try_from(ns / 1_000_000_000).unwrap_or(i32::MAX);
-                    put(&mut self.bytes, at, sec.to_le_bytes());
+    /// The message layout (constant for every row but its values).
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// Writes the values of one row `[time, values…]` into `message`, a copy of
+    /// [`Template::bytes`].
+    pub fn patch(&self, row: &[f64], message: &mut [u8]) {
+        for piece in &self.pieces {
+            match *piece {
+                Piece::Reals { at, column, count } => {
+                    let to = &mut message[at..at + 8 * count];
+                    for (to, v) in to.chunks_exact_mut(8).zip(&row[column..column + count]) {
+                        to.copy_from_slice(&v.to_le_bytes());
+                    }
                 }
-                Value::StampNanosec => put(
-                    &mut self.bytes,
-                    at,
-                    ((ns % 1_000_000_000) as u32).to_le_bytes(),
-                ),
+                Piece::Slot { at, value } => put_value(value, row, &mut message[at..]),
             }
         }
-        &self.bytes
+    }
+
+    /// Appends the message of one row to `out`.
+    pub fn write(&self, row: &[f64], out: &mut Vec<u8>) {
+        let start = out.len();
+        out.extend_from_slice(&self.bytes);
+        self.patch(row, &mut out[start..]);
     }
 }
 
-fn put<const N: usize>(bytes: &mut [u8], at: usize, v: [u8; N]) {
-    bytes[at..at + N].copy_from_slice(&v);
+/// Writes one value at the start of `to`.
+fn put_value(v: Value, row: &[f64], to: &mut [u8]) {
+    let ns = || (row[0] * 1e9).round().max(0.0) as u64;
+    match v {
+        Value::Real(c) => put(to, row[c].to_le_bytes()),
+        Value::Integer(c) => put(to, (row[c] as i64).to_le_bytes()),
+        Value::Boolean(c) => to[0] = u8::from(row[c] != 0.0),
+        Value::Missing => put(to, f64::NAN.to_le_bytes()),
+        Value::StampSec => put(
+            to,
+            i32::try_from(ns() / 1_000_000_000)
+                .unwrap_or(i32::MAX)
+                .to_le_bytes(),
+        ),
+        Value::StampNanosec => put(to, ((ns() % 1_000_000_000) as u32).to_le_bytes()),
+    }
+}
+
+fn put<const N: usize>(to: &mut [u8], v: [u8; N]) {
+    to[..N].copy_from_slice(&v);
 }
 
 /// A ROS 2 field name for `name`: lower-case letters, digits and single underscores,
@@ -243,8 +312,11 @@ mod tests {
             .string("ab")
             .stamp()
             .value(Value::Integer(3));
-        let mut t = b.finish();
-        let bytes = t.fill(&[1.5, 1.0, -2.25, 7.0]).to_vec();
+        let t = b.finish();
+        let mut bytes = vec![0xAA]; // the message is appended after what is there
+        t.write(&[1.5, 1.0, -2.25, 7.0], &mut bytes);
+        assert_eq!(bytes.remove(0), 0xAA);
+        assert_eq!(bytes.len(), t.bytes().len());
         assert_eq!(bytes[..4], ENCAPSULATION);
         let body = &bytes[4..];
         assert_eq!(body[0], 1);

@@ -695,7 +695,7 @@ impl View {
         &self.root
     }
 
-    /// Every channel this view writes, in the order [`View::messages`] numbers them.
+    /// Every channel this view writes, in the order `View::messages` numbers them.
     pub fn channels(&self) -> Vec<ViewChannel> {
         let json = |topic: &str, name: &str, schema: Json| ViewChannel {
             topic: topic.to_owned(),
@@ -772,9 +772,9 @@ impl View {
             .fold(Transform::IDENTITY, |t, p| t.then(&p.transform(row)))
     }
 
-    /// Writes this row's messages as `(channel index in [`View::channels`] order, bytes)`;
+    /// Writes this row's messages as `(channel index in [`View::channels`] order, body)`;
     /// the frames only when due (`frame_period`), the scene every `scene_period`.
-    pub fn messages(&mut self, row: &[f64], mut emit: impl FnMut(usize, &[u8])) {
+    pub(crate) fn messages(&mut self, row: &[f64], mut emit: impl FnMut(usize, Body<'_>)) {
         let time = row[0];
         let ns = (time * 1e9).round().max(0.0) as u64;
         let mut ch = 0;
@@ -805,7 +805,7 @@ impl View {
                     buf.push('}');
                 }
                 buf.push_str("]}");
-                emit(ch, buf.as_bytes());
+                emit(ch, Body::Bytes(buf.as_bytes()));
             }
             ch += 1;
         }
@@ -823,17 +823,33 @@ impl View {
                     buf.push_str(&stamp);
                     buf.push_str(part);
                 }
-                emit(ch, buf.as_bytes());
+                emit(ch, Body::Bytes(buf.as_bytes()));
             }
             ch += 1;
         }
-        for j in &mut self.joint_states {
-            emit(ch, j.message.fill(row));
+        for j in &self.joint_states {
+            emit(ch, Body::Cdr(&j.message));
             ch += 1;
         }
-        for s in &mut self.signals {
-            emit(ch, s.message.fill(row));
+        for s in &self.signals {
+            emit(ch, Body::Cdr(&s.message));
             ch += 1;
+        }
+    }
+}
+
+/// A view message's body: JSON text ready to copy, or a CDR layout to write the row with.
+pub(crate) enum Body<'a> {
+    Bytes(&'a [u8]),
+    Cdr(&'a Template),
+}
+
+impl Body<'_> {
+    /// Appends the body for `row` to `out`.
+    pub(crate) fn write(&self, row: &[f64], out: &mut Vec<u8>) {
+        match self {
+            Body::Bytes(b) => out.extend_from_slice(b),
+            Body::Cdr(t) => t.write(row, out),
         }
     }
 }

@@ -4,9 +4,11 @@
 //! The `mcap` crate's writer streams every record through the compressor and two CRCs in
 //! several small writes (opcode, length, each header field, the data); with twenty-odd
 //! messages per output row that per-call overhead cost more than the compression itself.
-//! Here a message is appended to a byte vector (one header copy, one data copy, one index
-//! entry), and at the chunk's end the records are CRC'd and compressed once, then the
-//! chunk, its message indexes and (at the end) the summary are written. The layout is
+//! Here a row's messages are one copy of their records laid out in advance ([`RowRecords`])
+//! into the open chunk's byte vector, with the sequence, times and values written into the
+//! copy (one index entry each); at the chunk's end the records are CRC'd once and
+//! compressed once, straight into the buffer that holds the chunk record and its message
+//! indexes, which go to the file in one write. The layout is
 //! the MCAP specification's: magic, header, schemas and channels, chunks each followed
 //! by one message index per channel, data end with the data section's CRC, then a summary
 //! section (schemas, channels, statistics, chunk indexes) with its summary offsets, the
@@ -18,14 +20,22 @@ use std::collections::BTreeMap;
 use std::io::{self, Write};
 
 use super::McapCompression;
+use super::cdr::Template;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
-/// zstd's first "fast" level. On the 3-dof loop's rows (10 s at 1 ms, every output, one
-/// core) level 1 cost about 1.5 times its CPU for a file 2 % smaller (13.6 vs 13.9 MB);
-/// level -3 is 4 % larger for little more speed; lz4 (frame, no checksums) took the same
-/// CPU as this level for a 9 % larger file (15.1 MB).
+/// zstd level of `McapCompression::Zstd` chunks: its first fast level, for the smaller
+/// file. On the 3-dof loop's rows (182 values, 128 KiB chunks, compression alone) zstd
+/// compresses the records to 0.50 of their size at -1 for about 2.5 µs a row, 0.53 at -3
+/// (1.85 µs), 0.56 at -5 (1.6 µs), where lz4 already gives 0.57 for 1.35 µs; the values'
+/// low mantissa bytes are noise to any compressor, and the faster zstd levels mostly give
+/// up the entropy coding of the rest.
 const ZSTD_LEVEL: i32 = -1;
+
+/// lz4 acceleration of the default chunks (lz4's own default is 1). On the same rows 1
+/// compresses to 0.56 for 2.0 µs a row, 4 to 0.57 for 1.35 µs, 8 to 0.59 for 1.2 µs, 16 to
+/// 0.65 for 0.95 µs: 4 is where the file stops shrinking for the time spent.
+const LZ4_ACCELERATION: i32 = 4;
 
 mod op {
     pub const HEADER: u8 = 0x01;
@@ -122,6 +132,38 @@ fn channel_record(out: &mut Vec<u8>, c: &Channel) {
     });
 }
 
+/// A message record's opcode, length, channel id, sequence, log and publish time.
+const MESSAGE_HEAD: usize = 31;
+
+/// The message records of one output row, one per channel, laid out back to back: each
+/// record's header (opcode, length and channel filled in) and its CDR layout. A row is
+/// written by [`ChunkWriter::row`] as one copy of these bytes, then the sequence, the times
+/// and the values written into the copy.
+pub(crate) struct RowRecords {
+    bytes: Vec<u8>,
+    /// Per message: channel id, offset of its record in `bytes`, its layout.
+    messages: Vec<(u16, usize, Template)>,
+}
+
+impl RowRecords {
+    /// The records of `(channel id, message layout)`s, in that order.
+    pub fn new(channels: impl IntoIterator<Item = (u16, Template)>) -> RowRecords {
+        let mut bytes = Vec::new();
+        let mut messages = Vec::new();
+        for (channel, template) in channels {
+            let at = bytes.len();
+            let body = template.bytes();
+            bytes.push(op::MESSAGE);
+            bytes.extend_from_slice(&((MESSAGE_HEAD - 9 + body.len()) as u64).to_le_bytes());
+            bytes.extend_from_slice(&channel.to_le_bytes());
+            bytes.resize(at + MESSAGE_HEAD, 0); // sequence and times, per row
+            bytes.extend_from_slice(body);
+            messages.push((channel, at, template));
+        }
+        RowRecords { bytes, messages }
+    }
+}
+
 /// Where a closed chunk is, for the summary.
 struct ChunkIndex {
     start_time: u64,
@@ -150,11 +192,11 @@ pub(crate) struct ChunkWriter<W: Write> {
     records: Vec<u8>,
     /// Per channel id: `(log time, offset in records)` of its messages in the open chunk.
     index: Vec<Vec<(u64, u64)>>,
-    /// The open chunk's message time range.
-    times: Option<(u64, u64)>,
-    /// Reused output buffers.
-    compressed: Vec<u8>,
-    staging: Vec<u8>,
+    /// The open chunk's message time range (meaningful while `records` is not empty).
+    start_time: u64,
+    end_time: u64,
+    /// The closed chunk and its message indexes, as written; reused.
+    staging: OutBuf,
     chunks: Vec<ChunkIndex>,
     message_counts: Vec<u64>,
     all_times: Option<(u64, u64)>,
@@ -183,9 +225,9 @@ impl<W: Write> ChunkWriter<W> {
             channels: Vec::new(),
             records: Vec::new(),
             index: Vec::new(),
-            times: None,
-            compressed: Vec::new(),
-            staging: Vec::new(),
+            start_time: u64::MAX,
+            end_time: 0,
+            staging: OutBuf::default(),
             chunks: Vec::new(),
             message_counts: Vec::new(),
             all_times: None,
@@ -249,24 +291,55 @@ impl<W: Write> ChunkWriter<W> {
         Ok(id)
     }
 
-    /// Appends a message to the open chunk.
-    pub fn message(&mut self, channel: u16, sequence: u32, log_time: u64, data: &[u8]) {
+    /// Appends a message to the open chunk: its record header, then what `data` appends
+    /// (the message body), so the body is written in place rather than copied in.
+    pub fn message(
+        &mut self,
+        channel: u16,
+        sequence: u32,
+        log_time: u64,
+        data: impl FnOnce(&mut Vec<u8>),
+    ) {
         let c = usize::from(channel);
-        self.index[c].push((log_time, self.records.len() as u64));
+        let at = self.records.len();
+        self.index[c].push((log_time, at as u64));
         self.message_counts[c] += 1;
-        let mut head = [0u8; 31];
+        let mut head = [0u8; MESSAGE_HEAD];
         head[0] = op::MESSAGE;
-        head[1..9].copy_from_slice(&(22 + data.len() as u64).to_le_bytes());
+        // head[1..9]: the record length, known once the body is written.
         head[9..11].copy_from_slice(&channel.to_le_bytes());
         head[11..15].copy_from_slice(&sequence.to_le_bytes());
         head[15..23].copy_from_slice(&log_time.to_le_bytes());
         head[23..31].copy_from_slice(&log_time.to_le_bytes()); // publish time
         self.records.extend_from_slice(&head);
-        self.records.extend_from_slice(data);
-        self.times = Some(match self.times {
-            None => (log_time, log_time),
-            Some((a, b)) => (a.min(log_time), b.max(log_time)),
-        });
+        data(&mut self.records);
+        let len = (self.records.len() - at - 9) as u64;
+        self.records[at + 1..at + 9].copy_from_slice(&len.to_le_bytes());
+        self.start_time = self.start_time.min(log_time);
+        self.end_time = self.end_time.max(log_time);
+    }
+
+    /// Appends one message per channel of `layout`, all at `log_time` with `sequence`: one
+    /// copy of the row's records, then the header fields and the values written into it.
+    pub fn row(&mut self, layout: &RowRecords, sequence: u32, log_time: u64, row: &[f64]) {
+        let base = self.records.len();
+        self.records.extend_from_slice(&layout.bytes);
+        let records = &mut self.records[base..];
+        for (channel, at, template) in &layout.messages {
+            let c = usize::from(*channel);
+            let head = &mut records[*at..*at + MESSAGE_HEAD];
+            head[11..15].copy_from_slice(&sequence.to_le_bytes());
+            head[15..23].copy_from_slice(&log_time.to_le_bytes());
+            head[23..31].copy_from_slice(&log_time.to_le_bytes()); // publish time
+            let body = *at + MESSAGE_HEAD;
+            template.patch(row, &mut records[body..body + template.bytes().len()]);
+            self.index[c].push((log_time, (base + *at) as u64));
+            self.message_counts[c] += 1;
+        }
+        if !layout.messages.is_empty() {
+            self.start_time = self.start_time.min(log_time);
+            self.end_time = self.end_time.max(log_time);
+        }
     }
 
     /// Uncompressed bytes in the open chunk.
@@ -274,58 +347,44 @@ impl<W: Write> ChunkWriter<W> {
         self.records.len()
     }
 
-    /// Closes the open chunk (if it holds anything): writes it and its message indexes,
-    /// then flushes `out`.
+    /// Closes the open chunk (if it holds anything): writes it and its message indexes in
+    /// one write, then flushes `out`.
     pub fn close_chunk(&mut self) -> io::Result<()> {
-        let Some((start_time, end_time)) = self.times.take() else {
+        if self.records.is_empty() {
             return self.out.flush();
-        };
+        }
+        let (start_time, end_time) = (self.start_time, self.end_time);
         let crc = crc32fast::hash(&self.records);
-        let name = match self.compression {
-            McapCompression::Zstd => {
-                let z = self.zstd.as_mut().expect("a zstd context for zstd chunks");
-                self.compressed.clear();
-                self.compressed
-                    .reserve(zstd::zstd_safe::compress_bound(self.records.len()));
-                z.compress_to_buffer(&self.records, &mut self.compressed)?;
-                "zstd"
-            }
-            McapCompression::Lz4 => {
-                self.compressed.clear();
-                // No frame or block checksums: the chunk's CRC covers the records.
-                let mut enc = lz4::EncoderBuilder::new()
-                    .level(0)
-                    .checksum(lz4::ContentChecksum::NoChecksum)
-                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
-                    .block_size(lz4::BlockSize::Max4MB)
-                    .build(std::mem::take(&mut self.compressed))?;
-                enc.write_all(&self.records)?;
-                let (buf, result) = enc.finish();
-                result?;
-                self.compressed = buf;
-                "lz4"
-            }
-            McapCompression::None => "",
-        };
-        let body: &[u8] = match self.compression {
-            McapCompression::None => &self.records,
-            _ => &self.compressed,
-        };
-        let mut out = std::mem::take(&mut self.staging);
-        out.clear();
+        let name = compression_name(self.compression);
         let chunk_offset = self.position;
         let uncompressed_size = self.records.len() as u64;
-        record(&mut out, op::CHUNK, |o| {
-            o.u64(start_time);
-            o.u64(end_time);
-            o.u64(uncompressed_size);
-            o.u32(crc);
-            o.string(name);
-            o.u64(body.len() as u64);
-            o.extend_from_slice(body);
-        });
+        let out = &mut self.staging;
+        out.clear();
+        // The chunk record; its length and the compressed size are filled in below.
+        out.put(&[op::CHUNK]);
+        out.put(&[0; 8]);
+        out.put(&start_time.to_le_bytes());
+        out.put(&end_time.to_le_bytes());
+        out.put(&uncompressed_size.to_le_bytes());
+        out.put(&crc.to_le_bytes());
+        out.put(&(name.len() as u32).to_le_bytes());
+        out.put(name.as_bytes());
+        let size_at = out.len();
+        out.put(&[0; 8]);
+        match self.compression {
+            McapCompression::Zstd => {
+                let z = self.zstd.as_mut().expect("a zstd context for zstd chunks");
+                let room = out.room(zstd::zstd_safe::compress_bound(self.records.len()));
+                let n = z.compress_to_buffer(&self.records, room)?;
+                out.advance(n);
+            }
+            McapCompression::Lz4 => lz4_frame(&self.records, out)?,
+            McapCompression::None => out.put(&self.records),
+        }
+        let compressed_size = (out.len() - size_at - 8) as u64;
+        out.patch(size_at, compressed_size);
         let chunk_length = out.len() as u64;
-        let compressed_size = body.len() as u64;
+        out.patch(1, chunk_length - 9);
         let mut offsets = Vec::new();
         for (channel, entries) in self.index.iter_mut().enumerate() {
             if entries.is_empty() {
@@ -333,20 +392,24 @@ impl<W: Write> ChunkWriter<W> {
             }
             let channel = channel as u16;
             offsets.push((channel, chunk_offset + out.len() as u64));
-            record(&mut out, op::MESSAGE_INDEX, |o| {
-                o.u16(channel);
-                o.u32((entries.len() * 16) as u32);
-                for &(t, at) in entries.iter() {
-                    o.u64(t);
-                    o.u64(at);
-                }
-            });
+            let n = entries.len() * 16;
+            out.put(&[op::MESSAGE_INDEX]);
+            out.put(&(2 + 4 + n as u64).to_le_bytes());
+            out.put(&channel.to_le_bytes());
+            out.put(&(n as u32).to_le_bytes());
+            for &(t, at) in entries.iter() {
+                out.put(&t.to_le_bytes());
+                out.put(&at.to_le_bytes());
+            }
             entries.clear();
         }
         let message_index_length = out.len() as u64 - chunk_length;
-        let result = self.emit(&out).and_then(|()| self.out.flush());
-        self.staging = out;
+        let staged = std::mem::take(&mut self.staging);
+        let result = self.emit(staged.as_slice()).and_then(|()| self.out.flush());
+        self.staging = staged;
         self.records.clear();
+        self.start_time = u64::MAX;
+        self.end_time = 0;
         result?;
         self.all_times = Some(match self.all_times {
             None => (start_time, end_time),
@@ -434,11 +497,7 @@ impl<W: Write> ChunkWriter<W> {
                 }
                 o.bytes32(&map);
                 o.u64(c.message_index_length);
-                o.string(match self.compression {
-                    McapCompression::Zstd => "zstd",
-                    McapCompression::Lz4 => "lz4",
-                    McapCompression::None => "",
-                });
+                o.string(compression_name(self.compression));
                 o.u64(c.compressed_size);
                 o.u64(c.uncompressed_size);
             });
@@ -463,5 +522,178 @@ impl<W: Write> ChunkWriter<W> {
         self.out.write_all(&s)?;
         self.position += s.len() as u64;
         self.out.flush()
+    }
+}
+
+/// The chunk `compression` field.
+fn compression_name(c: McapCompression) -> &'static str {
+    match c {
+        McapCompression::Zstd => "zstd",
+        McapCompression::Lz4 => "lz4",
+        McapCompression::None => "",
+    }
+}
+
+/// A reusable output buffer written at a cursor. It keeps the largest length it ever had,
+/// so a compressor can write into its initialised tail without the tail being cleared
+/// again for every chunk.
+#[derive(Default)]
+struct OutBuf {
+    bytes: Vec<u8>,
+    len: usize,
+}
+
+impl OutBuf {
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    fn as_slice(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+
+    /// The next `n` bytes, to write into before [`OutBuf::advance`].
+    fn room(&mut self, n: usize) -> &mut [u8] {
+        if self.bytes.len() < self.len + n {
+            self.bytes.resize(self.len + n, 0);
+        }
+        &mut self.bytes[self.len..self.len + n]
+    }
+
+    fn advance(&mut self, n: usize) {
+        self.len += n;
+    }
+
+    fn put(&mut self, b: &[u8]) {
+        self.room(b.len()).copy_from_slice(b);
+        self.len += b.len();
+    }
+
+    /// Overwrites the little-endian `u64` at `at`.
+    fn patch(&mut self, at: usize, v: u64) {
+        self.bytes[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    }
+}
+
+/// The LZ4 frame magic number.
+const LZ4_MAGIC: u32 = 0x184D_2204;
+/// Frame flags: version 01, independent blocks, no block or content checksums (the chunk's
+/// CRC covers the records), no content size, no dictionary.
+const LZ4_FLG: u8 = 0b0110_0000;
+/// Block maximum size 4 MiB (code 7), above any chunk, so a chunk is one block.
+const LZ4_BD: u8 = 7 << 4;
+const LZ4_BLOCK_MAX: usize = 4 << 20;
+
+/// The LZ4 frame descriptor's header checksum: the second byte of the xxHash32 (seed 0)
+/// of the FLG and BD bytes.
+const fn lz4_header_checksum(flg: u8, bd: u8) -> u8 {
+    (xxh32_short(&[flg, bd]) >> 8) as u8
+}
+
+/// xxHash32 with seed 0 of an input shorter than 16 bytes (the LZ4 frame format's header
+/// checksum), as the xxHash specification defines it.
+const fn xxh32_short(input: &[u8]) -> u32 {
+    const P1: u32 = 0x9E37_79B1;
+    const P2: u32 = 0x85EB_CA77;
+    const P3: u32 = 0xC2B2_AE3D;
+    const P4: u32 = 0x27D4_EB2F;
+    const P5: u32 = 0x1656_67B1;
+    assert!(input.len() < 16);
+    let mut h = P5.wrapping_add(input.len() as u32);
+    let mut i = 0;
+    while i + 4 <= input.len() {
+        let lane = u32::from_le_bytes([input[i], input[i + 1], input[i + 2], input[i + 3]]);
+        h = h
+            .wrapping_add(lane.wrapping_mul(P3))
+            .rotate_left(17)
+            .wrapping_mul(P4);
+        i += 4;
+    }
+    while i < input.len() {
+        h = h
+            .wrapping_add((input[i] as u32).wrapping_mul(P5))
+            .rotate_left(11)
+            .wrapping_mul(P1);
+        i += 1;
+    }
+    h ^= h >> 15;
+    h = h.wrapping_mul(P2);
+    h ^= h >> 13;
+    h = h.wrapping_mul(P3);
+    h ^ (h >> 16)
+}
+
+/// Appends `data` as one LZ4 frame (the MCAP `lz4` chunk compression): the frame header,
+/// blocks compressed by lz4's block compressor straight into `out` (a block that does not
+/// shrink is stored as it is, as the format allows), the end mark. The `lz4` crate's frame
+/// encoder buffers its input and output in its own vectors and offers no acceleration.
+fn lz4_frame(data: &[u8], out: &mut OutBuf) -> io::Result<()> {
+    out.put(&LZ4_MAGIC.to_le_bytes());
+    out.put(&[LZ4_FLG, LZ4_BD, lz4_header_checksum(LZ4_FLG, LZ4_BD)]);
+    for block in data.chunks(LZ4_BLOCK_MAX) {
+        let bound = lz4::block::compress_bound(block.len())?;
+        let room = out.room(4 + bound);
+        let mode = lz4::block::CompressionMode::FAST(LZ4_ACCELERATION);
+        let n = lz4::block::compress_to_buffer(block, Some(mode), false, &mut room[4..])?;
+        let n = if n < block.len() {
+            room[..4].copy_from_slice(&(n as u32).to_le_bytes());
+            n
+        } else {
+            // The high bit of the size marks an uncompressed block.
+            room[..4].copy_from_slice(&(block.len() as u32 | 1 << 31).to_le_bytes());
+            room[4..4 + block.len()].copy_from_slice(block);
+            block.len()
+        };
+        out.advance(4 + n);
+    }
+    out.put(&0u32.to_le_bytes()); // end mark
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lz4_header_checksum_matches_lz4s_own() {
+        // lz4's frame encoder writes `60 40 82` for independent 64 KiB blocks without
+        // checksums (python-lz4 4.4.5, lz4.frame.compress(..., block_linked=False,
+        // content_checksum=False)).
+        assert_eq!(lz4_header_checksum(0x60, 0x40), 0x82);
+    }
+
+    #[test]
+    fn lz4_frames_decode_with_lz4s_frame_decoder() {
+        use std::io::Read;
+        // Compressible, incompressible (stored) and empty data, one block and several.
+        let mut noise = Vec::new();
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            noise.extend_from_slice(&x.to_le_bytes());
+        }
+        let text: Vec<u8> = (0..9_000_000u32).map(|i| (i % 251) as u8).collect();
+        for data in [&text[..], &noise[..], &[][..], &text[..1000]] {
+            let mut out = OutBuf::default();
+            out.put(b"prefix");
+            lz4_frame(data, &mut out).unwrap();
+            let frame = &out.as_slice()[6..];
+            let mut back = Vec::new();
+            lz4::Decoder::new(frame)
+                .unwrap()
+                .read_to_end(&mut back)
+                .unwrap();
+            assert_eq!(back, data);
+        }
+        // The noise does not shrink: stored, so the frame is barely larger than the data.
+        let mut out = OutBuf::default();
+        lz4_frame(&noise, &mut out).unwrap();
+        assert!(out.len() <= noise.len() + 15, "{}", out.len());
     }
 }

@@ -1,4 +1,4 @@
-//! MCAP results: typed (ROS 2 / CDR) messages in zstd-compressed chunks, closed at least
+//! MCAP results: typed (ROS 2 / CDR) messages in lz4-compressed chunks, closed at least
 //! once a second, so that a file cut short by a kill loses at most its last chunk;
 //! [`recover`] rewrites such a file with its summary and footer. The chunks and the
 //! summary are written by [`super::mcap_chunks`]; `recover` uses the `mcap` crate.
@@ -11,30 +11,30 @@ use std::time::Duration;
 
 use super::cdr::{self, Template};
 use super::foxglove::{View, ViewSpec};
-use super::mcap_chunks::ChunkWriter;
+use super::mcap_chunks::{ChunkWriter, RowRecords};
 use super::pipe::{RowPipe, RowSink, finish_through, record_through, write_err};
 use super::{FLUSH_INTERVAL, Layout, LoggedVariable, Observer, ObserverError};
 
 /// Uncompressed bytes after which a chunk is closed (and written).
 ///
-/// Larger chunks compress better; smaller ones lose less when the process is killed. At
-/// 1 MiB the zstd ratio on result rows is within a few per cent of 4 MiB's.
-pub const CHUNK_SIZE: usize = 1 << 20;
+/// Larger chunks compress a little better (zstd: 0.503 of the records at 1 MiB, 0.507 at
+/// 128 KiB; lz4 the same to 0.2 %); smaller ones lose less when the process is killed, and
+/// a chunk that stays in the cache while it is assembled, CRC'd and compressed costs less
+/// to compress (lz4 at 128 KiB about 10 % less than at 1 MiB).
+pub const CHUNK_SIZE: usize = 128 << 10;
 
 /// How chunks are compressed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum McapCompression {
-    /// zstd at its first fast level (-1): as fast as lz4 on these rows and 9 % smaller.
+    /// lz4 (frame format, blocks compressed with acceleration 4): on the 3-dof loop's rows
+    /// the cheapest to write and to read for its size, the records to 0.57 of their size
+    /// for about 1.35 µs a row.
     #[default]
-    Zstd,
     Lz4,
+    /// zstd at its first fast level (-1): files about 12 % smaller than lz4's (0.50 of
+    /// the records) for about twice the compression time.
+    Zstd,
     None,
-}
-
-struct Channel {
-    id: u16,
-    message: Template,
-    sequence: u32,
 }
 
 /// MCAP results: one channel per component (topic = component name) carrying a typed
@@ -99,7 +99,10 @@ struct ViewChannels {
 
 struct McapSink {
     writer: ChunkWriter<File>,
-    channels: Vec<Channel>,
+    /// One message per component channel and row.
+    components: RowRecords,
+    /// Rows written: every component channel's message sequence number.
+    sequence: u32,
     view: Option<ViewChannels>,
 }
 
@@ -108,15 +111,13 @@ impl RowSink for McapSink {
         let writer = &mut self.writer;
         for row in rows.chunks_exact(width) {
             let log_time = (row[0] * 1e9).round().max(0.0) as u64;
-            for ch in &mut self.channels {
-                ch.sequence = ch.sequence.wrapping_add(1);
-                writer.message(ch.id, ch.sequence, log_time, ch.message.fill(row));
-            }
+            self.sequence = self.sequence.wrapping_add(1);
+            writer.row(&self.components, self.sequence, log_time, row);
             if let Some(v) = &mut self.view {
                 let (ids, sequences) = (&v.ids, &mut v.sequences);
-                v.view.messages(row, |i, data| {
+                v.view.messages(row, |i, body| {
                     sequences[i] = sequences[i].wrapping_add(1);
-                    writer.message(ids[i], sequences[i], log_time, data);
+                    writer.message(ids[i], sequences[i], log_time, |out| body.write(row, out));
                 });
             }
             if writer.chunk_bytes() >= CHUNK_SIZE {
@@ -207,11 +208,7 @@ impl Observer for McapObserver {
             let id = w
                 .add_channel(schema_id, comp, "cdr", &metadata)
                 .map_err(|e| write_err(&self.path, e))?;
-            channels.push(Channel {
-                id,
-                message,
-                sequence: 0,
-            });
+            channels.push((id, message));
         }
         let view = match view {
             None => None,
@@ -236,7 +233,8 @@ impl Observer for McapObserver {
         };
         let sink = McapSink {
             writer: w,
-            channels,
+            components: RowRecords::new(channels),
+            sequence: 0,
             view,
         };
         let slots = layout.variables.iter().map(|v| v.slot).collect();
@@ -368,7 +366,8 @@ fn recovered_header(
     }
 }
 
-/// The writer of the recovered file at `tmp`, with the same compression the recorder uses.
+/// The writer of the recovered file at `tmp`. zstd (level 1): a recovery runs once, so
+/// the smaller file wins over the recorder's cheaper lz4.
 fn recovered_writer(
     tmp: &Path,
     profile: String,

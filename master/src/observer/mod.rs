@@ -1,5 +1,5 @@
 //! Observers record the exchanged values at output intervals: CSV (fmpy-compatible), MCAP
-//! (one typed ROS 2 / CDR channel per component, zstd-compressed chunks, optionally a
+//! (one typed ROS 2 / CDR channel per component, lz4-compressed chunks, optionally a
 //! Foxglove 3-D view) and an in-memory recorder for tests.
 //!
 //! Observers are called only at output intervals, never inside the stepping loop, and get

@@ -17,11 +17,13 @@ use super::ObserverError;
 /// At most this many rows are handed to the writer in one message.
 pub const BATCH_ROWS: usize = 4096;
 
-/// Values (f64) per batch: 512 KiB, so a batch is still in the cache when the writer
-/// formats it. With 4096 rows of the 3-dof loop's 182 values (6 MB a batch) the batches
-/// missed the cache, their fresh pages cost system time, and a short run's rows waited
-/// for the end to be written.
-const BATCH_VALUES: usize = 64 * 1024;
+/// Values (f64) per batch: 128 KiB (90 rows of the 3-dof loop's 182 values), so a batch
+/// is still in the cache when the writer formats it, beside the FMUs' own data when all
+/// threads share one core. With 4096 rows (6 MB a batch) the batches missed the cache,
+/// their fresh pages cost system time, and a short run's rows waited for the end to be
+/// written; on one core 128 KiB batches cost about 0.4 µs a row less for CSV + MCAP than
+/// 512 KiB ones (the writers' share of a 10 s run, best of 5).
+const BATCH_VALUES: usize = 16 * 1024;
 
 /// What a writer thread does with the rows: `[time, v1, v2, …]` per row, row-major.
 pub(crate) trait RowSink: Send + 'static {
@@ -42,8 +44,19 @@ struct Worker {
     tx: SyncSender<Message>,
     /// Emptied batches come back for reuse.
     recycled: Receiver<Vec<f64>>,
+    /// Batches allocated so far (at most [`BATCHES`]).
+    batches: usize,
     handle: JoinHandle<std::io::Result<()>>,
 }
+
+/// Batches in circulation per writer: one being filled, up to [`QUEUE`] waiting, one being
+/// written. Once all exist, `record` waits for the writer to hand one back rather than
+/// allocate another: a fresh batch is fresh pages, and the kernel's clearing them and
+/// their page faults cost as much as the copy into them.
+const BATCHES: usize = QUEUE + 2;
+
+/// Batches waiting for the writer at most.
+const QUEUE: usize = 4;
 
 /// Copies rows on the simulation thread and writes them on a writer thread.
 pub(crate) struct RowPipe {
@@ -71,8 +84,8 @@ impl RowPipe {
     ) -> Result<RowPipe, ObserverError> {
         let width = 1 + slots.len();
         let batch_len = (BATCH_VALUES / width).clamp(16, BATCH_ROWS) * width;
-        let (tx, rx) = sync_channel::<Message>(4);
-        let (recycle_tx, recycled) = sync_channel::<Vec<f64>>(4);
+        let (tx, rx) = sync_channel::<Message>(QUEUE);
+        let (recycle_tx, recycled) = sync_channel::<Vec<f64>>(BATCHES);
         let handle = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || {
@@ -103,6 +116,7 @@ impl RowPipe {
             worker: Some(Worker {
                 tx,
                 recycled,
+                batches: 1,
                 handle,
             }),
             failed: None,
@@ -116,7 +130,7 @@ impl RowPipe {
         self.batch.push(time);
         self.batch.extend(self.slots.iter().map(|&s| values[s]));
         if self.batch.len() >= self.batch_len {
-            self.send_batch()?;
+            self.send_batch(true)?;
         }
         // Reading the clock every row would cost as much as the copy; every 64 rows is
         // still far more often than a one-second interval needs.
@@ -132,27 +146,40 @@ impl RowPipe {
         Ok(())
     }
 
-    fn send_batch(&mut self) -> Result<(), ObserverError> {
+    /// Hands the batch to the writer; with `refill`, takes an empty one for the next rows.
+    fn send_batch(&mut self, refill: bool) -> Result<(), ObserverError> {
         if self.batch.is_empty() {
             return Ok(());
         }
-        let Some(w) = &self.worker else {
+        let Some(w) = &mut self.worker else {
             return Ok(());
         };
-        let next = w
-            .recycled
-            .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(self.batch.capacity()));
-        let full = std::mem::replace(&mut self.batch, next);
+        let full = std::mem::take(&mut self.batch);
         if w.tx.send(Message::Rows(full)).is_err() {
             return Err(self.worker_failed());
         }
+        if !refill {
+            return Ok(());
+        }
+        let next = match w.recycled.try_recv() {
+            Ok(batch) => batch,
+            Err(_) if w.batches < BATCHES => {
+                w.batches += 1;
+                Vec::with_capacity(self.batch_len)
+            }
+            // A writer that stopped drops its end of the channel: report its error.
+            Err(_) => match w.recycled.recv() {
+                Ok(batch) => batch,
+                Err(_) => return Err(self.worker_failed()),
+            },
+        };
+        self.batch = next;
         Ok(())
     }
 
     /// Hands over every row recorded so far and waits until the writer has flushed them.
     pub fn flush(&mut self) -> Result<(), ObserverError> {
-        self.send_batch()?;
+        self.send_batch(true)?;
         self.last_flush = Instant::now();
         let Some(w) = &self.worker else {
             return Ok(());
@@ -169,7 +196,7 @@ impl RowPipe {
         if let Some(e) = &self.failed {
             return Err(write_err(&self.path, e));
         }
-        self.send_batch()?;
+        self.send_batch(false)?;
         if let Some(w) = self.worker.take() {
             drop(w.tx);
             let result = join(w.handle);
