@@ -25,8 +25,9 @@
 //! load-dependent losses, whose regularisation speed (20 rad/s at the motor) is large
 //! enough that its smoothed friction is not itself a stiff, delayed feedback (see
 //! [`crate::harmonic_drive`]). The motor's own Coulomb friction is integrated inside
-//! the motor within each step (its friction zone on sub-steps of at most 0.33 ms) and is
-//! not part of the exchange, so it may use a much smaller regularisation speed (1 rad/s).
+//! the motor within each step (its friction zone on sub-steps of at most 0.33 ms at
+//! standstill) and is not part of the exchange, so it may use a much smaller
+//! regularisation speed (1 rad/s).
 
 use crate::ParamError;
 use crate::harmonic_drive::{

@@ -17,9 +17,26 @@ use std::f64::consts::{PI, TAU};
 
 /// Wraps an angle to `[−π, π)`.
 pub fn wrap_to_pi(angle: f64) -> f64 {
-    let r = (angle + PI).rem_euclid(TAU) - PI;
+    let r = rem_tau(angle + PI) - PI;
     // rem_euclid can return TAU itself for tiny negative inputs through rounding.
     if r >= PI { r - TAU } else { r }
+}
+
+/// `y.rem_euclid(TAU)`, the same value to the bit, without the `fmod` call for
+/// `y ∈ (−2π, 4π)` (every angle the encoders wrap: a tick angle plus π, a difference of two
+/// wrapped readings): there the remainder is `y`, `y − 2π` (exact, Sterbenz) or `y + 2π`
+/// (rounded once, as `rem_euclid` rounds it).
+#[inline]
+fn rem_tau(y: f64) -> f64 {
+    if (0.0..TAU).contains(&y) {
+        y
+    } else if (TAU..2.0 * TAU).contains(&y) {
+        y - TAU
+    } else if y < 0.0 && y > -TAU {
+        y + TAU
+    } else {
+        y.rem_euclid(TAU)
+    }
 }
 
 /// How an encoder's read head faces the shaft.
@@ -87,9 +104,16 @@ impl AksimEncoder {
     pub fn ticks(&self, angle: f64) -> u32 {
         let seen = self.mounting.sign() * angle + self.offset;
         let counts = self.counts_per_revolution() as f64;
-        let t = (seen / TAU * counts).round().rem_euclid(counts);
-        // rem_euclid of an integer-valued float is exact; it lies in [0, counts).
-        t as u32
+        let nearest = (seen / TAU * counts).round();
+        if nearest.abs() < 9.0e15 {
+            // An integer below 2^53: modulo the power of two in two's complement is the
+            // Euclidean remainder, without `fmod`.
+            ((nearest as i64) & (self.counts_per_revolution() as i64 - 1)) as u32
+        } else {
+            // rem_euclid of an integer-valued float is exact; it lies in [0, counts).
+            // (NaN gives 0.)
+            nearest.rem_euclid(counts) as u32
+        }
     }
 
     /// Reading in ticks converted to an angle wrapped to `[−π, π)` \[rad\], as the bench
@@ -112,8 +136,24 @@ pub fn sensed_deflection(
     gear_angle: f64,
     load_angle: f64,
 ) -> f64 {
-    let r1 = gear_side.read(gear_angle);
-    let r2 = load_side.read(load_angle);
+    sensed_deflection_of_ticks(
+        gear_side,
+        load_side,
+        gear_side.ticks(gear_angle),
+        load_side.ticks(load_angle),
+    )
+}
+
+/// [`sensed_deflection`] from the two encoders' readings in ticks (for a caller that
+/// reports the ticks too and so has them already).
+pub fn sensed_deflection_of_ticks(
+    gear_side: &AksimEncoder,
+    load_side: &AksimEncoder,
+    gear_ticks: u32,
+    load_ticks: u32,
+) -> f64 {
+    let r1 = gear_side.angle(gear_ticks);
+    let r2 = load_side.angle(load_ticks);
     let raw = match load_side.mounting {
         EncoderMounting::Parallel => r1 - r2,
         EncoderMounting::Specular => r1 + r2,
@@ -141,6 +181,53 @@ mod tests {
             let k = ((x - w) / TAU).round();
             assert!((x - w - k * TAU).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_fast_paths_are_bit_identical_to_libm() {
+        // Against `rem_euclid` and the float tick formula over the ranges the fast paths
+        // take and past them, including the boundaries, signed zeros and ties.
+        let mut samples = vec![0.0, -0.0, PI, -PI, TAU, -TAU, 2.0 * TAU, 1e300, -1e300];
+        samples.extend([f64::INFINITY, f64::NEG_INFINITY, 4.5e15, -4.5e15, 2.5, -2.5]);
+        samples.extend([
+            0.5,
+            -0.5,
+            0.49999999999999994,
+            1.5,
+            -1.5,
+            4503599627370495.5,
+        ]);
+        for i in -300_000..300_000 {
+            samples.push(f64::from(i) * 6.3e-5 * std::f64::consts::SQRT_2);
+            samples.push(f64::from(i) * 0.25);
+        }
+        for x in samples {
+            if x.is_finite() {
+                assert_eq!(
+                    rem_tau(x).to_bits(),
+                    x.rem_euclid(TAU).to_bits(),
+                    "rem {x:e}"
+                );
+            }
+            let reference = {
+                let r = (x + PI).rem_euclid(TAU) - PI;
+                if r >= PI { r - TAU } else { r }
+            };
+            assert_eq!(wrap_to_pi(x).to_bits(), reference.to_bits(), "wrap {x:e}");
+            for enc in [
+                AksimEncoder::bits18(EncoderMounting::Parallel),
+                AksimEncoder::bits20(EncoderMounting::Specular),
+            ] {
+                let counts = enc.counts_per_revolution() as f64;
+                let seen = enc.mounting.sign() * x + enc.offset;
+                let old = (seen / TAU * counts).round().rem_euclid(counts) as u32;
+                assert_eq!(enc.ticks(x), old, "ticks {x:e}");
+            }
+        }
+        assert_eq!(
+            AksimEncoder::bits18(EncoderMounting::Parallel).ticks(f64::NAN),
+            0
+        );
     }
 
     #[test]

@@ -434,8 +434,15 @@ impl Motor {
 
     fn friction(&self, speed: f64) -> f64 {
         let p = &self.params;
-        p.coulomb_friction_torque * (speed / p.friction_regularisation_speed).tanh()
+        p.coulomb_friction_torque * exact::sliding_tanh(speed / p.friction_regularisation_speed)
             + p.viscous_friction * speed
+    }
+
+    /// True when the filtered i² exceeds the nominal current² (what
+    /// [`MotorOutputs::thermal_warning`] reports), from the state alone.
+    pub fn thermal_warning(&self) -> bool {
+        let nominal = self.params.nominal_current;
+        self.state.filtered_current_squared > nominal * nominal
     }
 
     /// Advances by `h` with inputs held constant.
@@ -534,7 +541,7 @@ impl Motor {
             kinetic_energy: 0.5 * p.total_inertia() * s.speed * s.speed,
             magnetic_energy: 0.5 * p.terminal_inductance * s.current * s.current,
             filtered_current_squared: s.filtered_current_squared,
-            thermal_warning: s.filtered_current_squared > p.nominal_current * p.nominal_current,
+            thermal_warning: self.thermal_warning(),
             current_limited: saturated || reference != inputs.current_command,
         }
     }
@@ -1142,6 +1149,56 @@ mod tests {
             ..p.clone()
         };
         assert_eq!(run(at(0.0, 30.0), 500.0, 0.0, &stall), StepKind::Rk4);
+    }
+
+    #[test]
+    fn friction_zone_steps_away_from_standstill_stay_accurate() {
+        // A step that stays beyond 1.5·ω_reg takes one friction-zone sub-step (the friction's
+        // slope there is sech² ≤ 0.18 of its standstill value), a step near standstill three
+        // (RK4 at λ_f·dt = 0.2): against the analytic solution (an RK4 on 1e-7 s) over 1 ms,
+        // with the current approaching its reference and a load, the single sub-step is no
+        // less accurate than the three at standstill, and both are far below the motion.
+        let (mut near, mut away) = ([0.0f64; 3], [0.0f64; 3]);
+        for w0 in [0.2, 0.8, -0.5, 2.0, 5.0, 12.0, -3.0] {
+            for (i0, cmd, load) in [(0.3, 0.35, 0.01), (-0.2, 0.4, -0.012), (0.0, 0.0, 0.0)] {
+                let state = MotorState {
+                    speed: w0,
+                    current: i0,
+                    ..MotorState::default()
+                };
+                let inputs = MotorInputs {
+                    current_command: cmd,
+                    load_torque: load,
+                };
+                let (a, b) = exact_and_fine(&MotorParams::ec45_flat(), state, &inputs, 1e-3);
+                assert_eq!(a.last_step_kind(), StepKind::FrictionZone, "{w0}");
+                let (sa, sb) = (a.state(), b.state());
+                let err = [
+                    (sa.speed - sb.speed).abs(),
+                    (sa.angle - sb.angle).abs(),
+                    (sa.friction_loss - sb.friction_loss).abs(),
+                ];
+                let worst = if w0.abs() < 1.5 { &mut near } else { &mut away };
+                for (m, e) in worst.iter_mut().zip(err) {
+                    *m = m.max(e);
+                }
+            }
+        }
+        eprintln!(
+            "friction-zone step error (speed rad/s, angle rad, friction loss J): near \
+             standstill {}, beyond 1.5·ω_reg {}",
+            sci3(&near),
+            sci3(&away)
+        );
+        for (k, bound) in [5e-6, 5e-9, 1e-10].into_iter().enumerate() {
+            assert!(near[k] < bound && away[k] < bound, "{near:?} {away:?}");
+            assert!(away[k] <= near[k], "{near:?} {away:?}");
+        }
+    }
+
+    fn sci3(v: &[f64; 3]) -> String {
+        let parts: Vec<String> = v.iter().map(|x| format!("{x:.2e}")).collect();
+        parts.join(" ")
     }
 
     /// Max |difference| of (angle, speed, current, electrical energy) from a reference RK4

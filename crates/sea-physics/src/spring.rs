@@ -34,7 +34,7 @@
 //! the bench GUI (it need not equal the physical K, e.g. Table 2.6's 988 vs the
 //! regression's 961.47 N·m/rad for SPT1P).
 
-use crate::encoder::{AksimEncoder, EncoderMounting, sensed_deflection};
+use crate::encoder::{AksimEncoder, EncoderMounting, sensed_deflection_of_ticks};
 use crate::{ParamError, require_non_negative, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -303,7 +303,12 @@ impl Spring {
         let rate = inputs.gear_speed - inputs.load_speed;
         let gear_enc = p.gear_encoder();
         let load_enc = p.load_encoder();
-        let sensed = sensed_deflection(&gear_enc, &load_enc, inputs.gear_angle, inputs.load_angle);
+        // Each encoder is read once: the ticks are outputs and give the sensed deflection.
+        let (gear_ticks, load_ticks) = (
+            gear_enc.ticks(inputs.gear_angle),
+            load_enc.ticks(inputs.load_angle),
+        );
+        let sensed = sensed_deflection_of_ticks(&gear_enc, &load_enc, gear_ticks, load_ticks);
         SpringOutputs {
             torque: p.stiffness * deflection + p.damping * rate + self.state.hysteresis_torque,
             deflection,
@@ -313,8 +318,8 @@ impl Spring {
             potential_energy: 0.5 * p.stiffness * deflection * deflection,
             hysteresis_torque: self.state.hysteresis_torque,
             dissipated_energy: self.state.dissipated_energy,
-            gear_encoder_ticks: gear_enc.ticks(inputs.gear_angle),
-            load_encoder_ticks: load_enc.ticks(inputs.load_angle),
+            gear_encoder_ticks: gear_ticks,
+            load_encoder_ticks: load_ticks,
         }
     }
 }

@@ -330,15 +330,17 @@ impl FmuModel for MotorFmu {
     fn do_step(&mut self, ctx: &mut Context, _t: f64, h: f64) -> Result<StepResult, ModelError> {
         sea_physics::check_substeps(h, self.params.internal_step).map_err(ModelError::Failed)?;
         self.motor.step(&self.inputs, h);
-        self.out = self.motor.outputs(&self.inputs);
-        if self.out.thermal_warning && !self.thermal_reported {
+        // The outputs are brought up to date by `update_outputs` after the step (the export
+        // layer does so before it checks them); the warning needs only the state.
+        let warning = self.motor.thermal_warning();
+        if warning && !self.thermal_reported {
             self.thermal_reported = true;
             ctx.warn(format!(
                 "thermal envelope exceeded: filtered current {:.2} A is above the nominal {:.2} A",
-                self.out.filtered_current_squared.sqrt(),
+                self.motor.state().filtered_current_squared.sqrt(),
                 self.params.nominal_current
             ));
-        } else if !self.out.thermal_warning && self.thermal_reported {
+        } else if !warning && self.thermal_reported {
             self.thermal_reported = false;
             ctx.event("thermal envelope back below the nominal current");
         }

@@ -34,7 +34,10 @@
 //!    come within 14·ω_reg): the current, `∫i²` and the thermal filter are still exact; only
 //!    `(θ, ω, ∫τ_f·ω, ∫ω·i)` are integrated, by RK4 with the current evaluated exactly at
 //!    each stage, on sub-steps no longer than `0.25/λ_f`, `λ_f = (τ_c/ω_reg + b)/J` the
-//!    steepest friction slope (3 sub-steps per 1 ms for the EC 45, 1 for the EC 90), more
+//!    steepest friction slope (3 sub-steps per 1 ms for the EC 45, 1 for the EC 90) — or
+//!    its slope `λ_f·sech²(x)` at the nearest distance `x = |ω|/ω_reg` ∈ {1, 1.5, 2, 3} the
+//!    step stays beyond (by its start less twice the estimated travel; one sub-step for the
+//!    EC 45 from 1.5·ω_reg, which is most of a moving position loop's friction zone) — more
 //!    when the speed would move by more than `0.25·ω_reg` per sub-step across the tanh
 //!    (a fast reversal), but never more than the full RK4 takes (`h/internal_step`).
 //! 3. **Fallback**: anything else — the supply limit switching in or out within the step,
@@ -50,6 +53,11 @@ pub(super) const SLIDING: f64 = 14.0;
 /// Longest friction-zone RK4 sub-step as a fraction of the friction time constant
 /// `1/λ_f` (λ_f·dt ≤ 0.25 keeps RK4's error per sub-step below 1e-5 of the state change).
 const FRICTION_ZONE_REACH: f64 = 0.25;
+
+/// Distances from standstill, |ω|/ω_reg, with upper bounds of sech² there (1 − tanh²: 3 →
+/// 0.009866, 2 → 0.070651, 1.5 → 0.180707, 1 → 0.419974), nearest last.
+const STIFFNESS_TIERS: [(f64, f64); 4] =
+    [(3.0, 0.00987), (2.0, 0.0707), (1.5, 0.1808), (1.0, 0.42)];
 
 /// Largest speed change per friction-zone sub-step, in units of ω_reg: the tanh bends over
 /// about one ω_reg, and RK4 must resolve the bend when the rotor crosses it quickly.
@@ -151,6 +159,10 @@ pub(super) struct ExactStep {
     substeps: u32,
     substep: f64,
     half_decay: f64,
+    /// `(x, sub-steps, their length, e^{−dt/(2τ_i)})` for a step that stays at least x·ω_reg
+    /// from standstill (x from [`STIFFNESS_TIERS`], farthest first), where the friction's
+    /// slope is at most that tier's sech² times its slope at standstill.
+    tiers: [(f64, u32, f64, f64); STIFFNESS_TIERS.len()],
     max_substeps: u32,
     current_reach: f64,
 }
@@ -169,17 +181,26 @@ impl ExactStep {
             ],
             h,
         );
-        let slope = (p.coulomb_friction_torque / p.friction_regularisation_speed
-            + p.viscous_friction)
-            / p.total_inertia();
-        let longest = if slope > 0.0 {
-            (FRICTION_ZONE_REACH / slope).max(p.internal_step)
-        } else {
-            h
-        };
         let max_substeps = (h / p.internal_step - 1e-9).ceil().clamp(1.0, 1e6) as u32;
-        let substeps = ((h / longest - 1e-9).ceil().max(1.0) as u32).min(max_substeps);
-        let substep = h / f64::from(substeps);
+        // Sub-steps for a friction slope of `sech2` times the slope at standstill.
+        let split = |sech2: f64| {
+            let slope = (sech2 * p.coulomb_friction_torque / p.friction_regularisation_speed
+                + p.viscous_friction)
+                / p.total_inertia();
+            let longest = if slope > 0.0 {
+                (FRICTION_ZONE_REACH / slope).max(p.internal_step)
+            } else {
+                h
+            };
+            let n = ((h / longest - 1e-9).ceil().max(1.0) as u32).min(max_substeps);
+            let dt = h / f64::from(n);
+            (n, dt, (-0.5 * dt * inv_tau).exp())
+        };
+        let (substeps, substep, half_decay) = split(1.0);
+        let tiers = STIFFNESS_TIERS.map(|(x, sech2)| {
+            let (n, dt, half_decay) = split(sech2);
+            (x, n, dt, half_decay)
+        });
         Self {
             h,
             lag,
@@ -187,7 +208,8 @@ impl ExactStep {
             thermal_decay: (-h / p.thermal_time_constant).exp(),
             substeps,
             substep,
-            half_decay: (-0.5 * substep * inv_tau).exp(),
+            half_decay,
+            tiers,
             max_substeps,
             current_reach: -(-h * inv_tau).exp_m1() * p.torque_constant * h / p.total_inertia(),
         }
@@ -230,7 +252,7 @@ pub(super) fn step(
             <= p.supply_voltage;
     let x0 = w0 / p.friction_regularisation_speed;
     if x0.abs() >= SLIDING {
-        let coulomb = p.coulomb_friction_torque * x0.tanh();
+        let coulomb = p.coulomb_friction_torque * sliding_tanh(x0);
         let m = -coulomb - load;
         let (prop, e) = if saturated {
             (&c.saturated, p.supply_voltage.copysign(demand0))
@@ -336,13 +358,21 @@ fn friction_zone(p: &MotorParams, c: &ExactStep, s: &mut MotorState, load: f64, 
     // Sub-steps: as many as the friction's stiffness asks for, and enough that the speed
     // moves at most TRAVEL·ω_reg per sub-step across the tanh (estimated from the
     // acceleration now and what the current's approach adds), at most the full RK4's.
+    // Away from standstill the friction's slope is the standstill slope times
+    // sech²(ω/ω_reg): a step that stays beyond a tier's distance (its start less twice the
+    // estimated travel) takes that tier's fewer sub-steps.
     let (a0, _, _) = f(s.speed, i0);
     let travel = c.h * a0.abs() + c.current_reach * (i0 - reference).abs();
+    let nearest = (s.speed.abs() - 2.0 * travel) * inv_wr;
+    let (stiff_n, stiff_dt, stiff_decay) = c.tiers.iter().find(|tier| nearest >= tier.0).map_or(
+        (c.substeps, c.substep, c.half_decay),
+        |&(_, n, dt, decay)| (n, dt, decay),
+    );
     let wanted = (travel * inv_wr / TRAVEL).ceil();
-    let (substeps, dt, half_decay) = if wanted <= f64::from(c.substeps) {
-        (c.substeps, c.substep, c.half_decay)
+    let (substeps, dt, half_decay) = if wanted <= f64::from(stiff_n) {
+        (stiff_n, stiff_dt, stiff_decay)
     } else {
-        let n = (wanted as u32).min(c.max_substeps).max(c.substeps);
+        let n = (wanted as u32).min(c.max_substeps).max(stiff_n);
         let dt = c.h / f64::from(n);
         (n, dt, (-0.5 * dt / p.current_time_constant).exp())
     };
@@ -377,4 +407,35 @@ fn friction_zone(p: &MotorParams, c: &ExactStep, s: &mut MotorState, load: f64, 
     s.copper_loss += r * current_sq;
     s.friction_loss += friction_loss;
     s.load_work += load * angle;
+}
+
+/// |x| from which tanh(x) rounds to ±1 exactly: 1 − tanh(20) = 8.5e-18 is below half an
+/// ulp of 1 (5.6e-17).
+const TANH_IS_ONE: f64 = 20.0;
+
+/// libm's tanh, without the call where its result is exactly ±1 (the sliding steps beyond
+/// 20·ω_reg).
+#[inline]
+pub(super) fn sliding_tanh(x: f64) -> f64 {
+    if x.abs() >= TANH_IS_ONE {
+        1.0f64.copysign(x)
+    } else {
+        x.tanh()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sliding_tanh_is_libm_tanh() {
+        for i in 0..=20_000 {
+            let x = 10.0 + f64::from(i) * 1e-3;
+            assert_eq!(sliding_tanh(x).to_bits(), x.tanh().to_bits(), "{x}");
+            assert_eq!(sliding_tanh(-x).to_bits(), (-x).tanh().to_bits(), "{x}");
+        }
+        assert_eq!(sliding_tanh(f64::INFINITY), 1.0);
+        assert!(sliding_tanh(f64::NAN).is_nan());
+    }
 }
