@@ -5,6 +5,9 @@
 //!   effector, energies) from one pass;
 //! * `… step 1 ms, free`: the arm clear of its stops, turning as in the exercises (one RK4
 //!   step of 1 ms: four evaluations of M, C q̇ + g and the LDLᵀ solve);
+//! * `3dof step 1 ms + observe, free`: what the FMU's doStep computes (step, then outputs);
+//!   `3dof steady steps 1 ms + observe`: the same in a running loop, each step starting
+//!   where the previous one ended (and from the dynamics it computed there);
 //! * `… step 1 ms, stop contact`: joint 2 pressed into its lower stop (RK4 at 0.25 ms);
 //! * `3dof step 1 ms, fixed RK4 0.25 ms`: the former integrator's schedule (sixteen
 //!   evaluations) on the same evaluation code, so the two savings can be told apart.
@@ -58,6 +61,37 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("3dof observe", |b| b.iter(|| black_box(&free).observe()));
     bench_step(c, "3dof step 1 ms, free", &free, &inputs);
+    // What the FMU's doStep runs: the step, then the outputs at the state it reached.
+    c.bench_function("3dof step 1 ms + observe, free", |b| {
+        b.iter_batched_ref(
+            || free.clone(),
+            |a| {
+                a.step(black_box(&inputs), 1e-3);
+                a.observe()
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    // Steady stepping, as in a run: each step starts where the last ended (with what that
+    // step left for the next one).
+    // The springs (988 N·m/rad, 1 N·m·s/rad) pull it towards a pose that circles slowly
+    // around the start pose, so it keeps turning at exercise speeds, clear of the stops.
+    let mut running = free.clone();
+    let mut k = 0u64;
+    c.bench_function("3dof steady steps 1 ms + observe", |b| {
+        b.iter(|| {
+            let s = *running.state();
+            let phase = k as f64 * 1e-3;
+            k += 1;
+            let mut spring = inputs;
+            for (i, q0) in q.iter().enumerate() {
+                let goal = q0 + 0.2 * (phase + i as f64).sin();
+                spring.spring_torque[i] += 988.0 * (goal - s.q[i]) - s.qd[i];
+            }
+            running.step(black_box(&spring), 1e-3);
+            running.observe()
+        })
+    });
     let (old, inputs_old) = held(
         Builtin::ThreeDof,
         |p| {

@@ -19,8 +19,14 @@
 //!
 //! The algorithms work in the joints' own frames (module `recursive`): per evaluation one
 //! sine/cosine pair per joint (the RK4 stages shift the substep's by angle addition),
-//! Newton–Euler for C(q, q̇)q̇ + g(q), the composite-rigid-body algorithm for M(q) and an
-//! LDLᵀ solve, all in fixed-size arrays on the stack — 0.1–0.15 µs for the 3-dof chain.
+//! Newton–Euler for C(q, q̇)q̇ + g(q), the composite-rigid-body algorithm for M(q) and a
+//! solve (by the adjugate for 2 and 3 joints: one division on the stage's critical path
+//! instead of one per LDLᵀ pivot), all in fixed-size arrays on the stack — 0.1–0.15 µs for
+//! the 3-dof chain. M(q) and C(q, q̇)q̇ + g(q) do not depend on the applied torques, so the
+//! evaluation at the state a step reaches serves twice: for the outputs ([`Arm::observe`]:
+//! kinetic energy from M, g(q) from the composites' masses and first moments alone) and as
+//! the next step's first RK4 stage, which then costs one solve. A 1 ms step is thus three
+//! stage evaluations and one at its end, outputs included.
 //!
 //! The inputs (spring and patient torques) are held over a communication step, so inside
 //! it the arm is a slow multibody pendulum with friction: RK4 advances it in base steps of
@@ -55,7 +61,7 @@ mod recursive;
 
 use kinematics::{Chain, Convention, Limits};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use recursive::LocalJoint;
+use recursive::{JointSpace, LocalJoint};
 use serde::{Deserialize, Serialize};
 
 /// Largest chain this crate integrates (arrays are fixed-size to keep the step allocation
@@ -573,6 +579,21 @@ impl ArmModel {
         self.rnea(q, &z, &z)
     }
 
+    /// g(q) written to `out[..dof]` without allocating: from the composite bodies' masses
+    /// and first moments alone (no velocities, no inertias), for a controller that needs the
+    /// gravity model every step (the Admittance FMU's structure compensation). Equals
+    /// [`ArmModel::gravity_torques`] to rounding (tested).
+    pub fn gravity_torques_into(&self, q: &[f64], out: &mut [f64]) {
+        fn run<const N: usize>(m: &ArmModel, q: &[f64], out: &mut [f64]) {
+            let rot = m.rotations::<N>(q);
+            let moments = recursive::mass_moments::<N>(&m.local, &rot);
+            let (g, _) =
+                recursive::gravity_and_potential::<N>(&m.local, &rot, &moments, &m.gravity);
+            out[..N].copy_from_slice(&g);
+        }
+        with_dof!(self.dof(), run::<N>(self, q, out))
+    }
+
     /// Coriolis and centrifugal torques C(q, q̇)·q̇.
     pub fn coriolis_torques(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
         self.rnea_gravity(q, qd, &[0.0; MAX_DOF], Vector3::zeros())
@@ -609,37 +630,61 @@ impl ArmModel {
         self.observe(q, &[0.0; MAX_DOF]).potential
     }
 
-    /// Everything an observer of the arm reads at `(q, q̇)`, from one composite-body pass:
-    /// g(q), the stop torques, the end-effector position and the energies.
+    /// Everything an observer of the arm reads at `(q, q̇)`: g(q), the stop torques, the
+    /// end-effector position and the energies (what [`Arm::observe`] returns for its state).
     pub fn observe(&self, q: &[f64], qd: &[f64]) -> ArmObservation {
         fn run<const N: usize>(m: &ArmModel, q: &[f64], qd: &[f64]) -> ArmObservation {
-            let rot = m.rotations::<N>(q);
-            let comp = recursive::composites::<N>(&m.local, &rot);
-            let mm = recursive::mass_matrix::<N>(&m.local, &rot, &comp);
-            let (g, potential) =
-                recursive::gravity_and_potential::<N>(&m.local, &rot, &comp, &m.gravity);
-            let ee = recursive::point_to_base::<N>(&m.local, &rot, &m.tool_point);
-            let mut o = ArmObservation {
-                potential,
-                end_effector: ee.into(),
-                ..ArmObservation::default()
-            };
-            let mut ke = 0.0;
-            for i in 0..N {
-                let mut row = 0.0;
-                for k in 0..N {
-                    row += mm[i][k] * qd[k];
-                }
-                ke += qd[i] * row;
-                o.gravity_torque[i] = g[i];
-                let (t, e) = m.stop_torque(i, q[i], qd[i]);
-                o.stop_torque[i] = t;
-                o.stop_elastic += e;
-            }
-            o.kinetic = 0.5 * ke;
-            o
+            let x = Stage::<N>::at(q, qd);
+            let (cs, js) = m.joint_space_at(&x);
+            m.observe_from(&x, &cs, &js)
         }
         with_dof!(self.dof(), run::<N>(self, q, qd))
+    }
+
+    /// The joints' cosines and sines and the joint-space dynamics at `x`.
+    #[inline(always)]
+    fn joint_space_at<const N: usize>(&self, x: &Stage<N>) -> ([(f64, f64); N], JointSpace<N>) {
+        let cs = recursive::joint_trig::<N>(&self.local, &x.q);
+        let js = recursive::joint_space::<N>(&self.local, &self.neg_g1, &cs, &x.qd);
+        (cs, js)
+    }
+
+    /// The observation at `x` from its trigonometry and joint-space dynamics (computed by
+    /// the integrator at the end of a step): the kinetic energy from M(q), g(q) and the
+    /// potential from the composites' masses and first moments, the end effector from the
+    /// joint rotations.
+    // The joint index addresses several parallel per-joint arrays.
+    #[allow(clippy::needless_range_loop)]
+    fn observe_from<const N: usize>(
+        &self,
+        x: &Stage<N>,
+        cs: &[(f64, f64); N],
+        js: &JointSpace<N>,
+    ) -> ArmObservation {
+        let rot = recursive::rotations::<N>(&self.local, cs);
+        let moments = recursive::mass_moments::<N>(&self.local, &rot);
+        let (g, potential) =
+            recursive::gravity_and_potential::<N>(&self.local, &rot, &moments, &self.gravity);
+        let ee = recursive::point_to_base::<N>(&self.local, &rot, &self.tool_point);
+        let mut o = ArmObservation {
+            potential,
+            end_effector: ee.into(),
+            ..ArmObservation::default()
+        };
+        let mut ke = 0.0;
+        for i in 0..N {
+            let mut row = 0.0;
+            for k in 0..N {
+                row += js.mass[i][k] * x.qd[k];
+            }
+            ke += x.qd[i] * row;
+            o.gravity_torque[i] = g[i];
+            let (t, e) = self.stop_torque(i, x.q[i], x.qd[i]);
+            o.stop_torque[i] = t;
+            o.stop_elastic += e;
+        }
+        o.kinetic = 0.5 * ke;
+        o
     }
 
     /// Torque of the mechanical stops on joint `i` (positive pushes towards positive angles)
@@ -682,6 +727,18 @@ impl ArmModel {
         cs: &[(f64, f64); N],
         tau_in: &[f64; N],
     ) -> Stage<N> {
+        let js = recursive::joint_space::<N>(&self.local, &self.neg_g1, cs, &x.qd);
+        self.derivative_from(x, &js, tau_in)
+    }
+
+    /// [`ArmModel::derivative`] from the joint-space dynamics at `x`, computed before.
+    #[inline(always)]
+    fn derivative_from<const N: usize>(
+        &self,
+        x: &Stage<N>,
+        js: &JointSpace<N>,
+        tau_in: &[f64; N],
+    ) -> Stage<N> {
         let mut tau = [0.0; N];
         let mut d = Stage {
             q: x.qd,
@@ -700,7 +757,7 @@ impl ArmModel {
             d.stop_loss += (elastic - ts) * v;
             tau[i] = tau_in[i] - fr + ts;
         }
-        d.qd = recursive::accelerations::<N>(&self.local, &self.neg_g1, cs, &x.qd, &tau);
+        d.qd = js.accelerations(&tau);
         d
     }
 
@@ -784,6 +841,20 @@ struct Stage<const N: usize> {
 }
 
 impl<const N: usize> Stage<N> {
+    /// The joint state `(q, q̇)` with zero accumulators.
+    fn at(q: &[f64], qd: &[f64]) -> Self {
+        let mut x = Self {
+            q: [0.0; N],
+            qd: [0.0; N],
+            input_work: 0.0,
+            friction_loss: 0.0,
+            stop_loss: 0.0,
+        };
+        x.q.copy_from_slice(&q[..N]);
+        x.qd.copy_from_slice(&qd[..N]);
+        x
+    }
+
     fn of(s: &ArmState) -> Self {
         let mut x = Self {
             q: [0.0; N],
@@ -836,6 +907,68 @@ pub struct ArmEnergies {
 pub struct Arm {
     model: ArmModel,
     state: ArmState,
+    /// What the state reached by the last step gave; not part of the state (rebuilt when
+    /// missing: not serialized, ignored by `==`).
+    #[serde(skip)]
+    end: EndOfStep,
+}
+
+/// The joints' cosines and sines, M(q) and the bias torques at the state the last
+/// [`Arm::step`] reached, computed once there: [`Arm::observe`] reads the outputs from them
+/// and the next step's first RK4 stage needs only its torques and one LDLᵀ solve (M and the
+/// bias do not depend on the inputs). Valid only while the arm's `(q, q̇)` are bit for bit
+/// the ones it was computed at, so a result never depends on whether it was used.
+#[derive(Debug, Clone, Copy, Default)]
+struct EndOfStep {
+    valid: bool,
+    q: Vec6,
+    qd: Vec6,
+    cs: [(f64, f64); MAX_DOF],
+    mass: [[f64; MAX_DOF]; MAX_DOF],
+    bias: Vec6,
+}
+
+/// A cache of what the state determines: equal whenever the states are.
+impl PartialEq for EndOfStep {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl EndOfStep {
+    fn same(a: &[f64], b: &[f64]) -> bool {
+        a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// The cached values for `x`, if they were computed at `x`.
+    #[inline(always)]
+    fn get<const N: usize>(&self, x: &Stage<N>) -> Option<([(f64, f64); N], JointSpace<N>)> {
+        if !(self.valid && Self::same(&self.q[..N], &x.q) && Self::same(&self.qd[..N], &x.qd)) {
+            return None;
+        }
+        let cs = std::array::from_fn(|i| self.cs[i]);
+        let js = JointSpace {
+            mass: std::array::from_fn(|i| std::array::from_fn(|k| self.mass[i][k])),
+            bias: std::array::from_fn(|i| self.bias[i]),
+        };
+        Some((cs, js))
+    }
+
+    #[inline(always)]
+    fn of<const N: usize>(x: &Stage<N>, cs: &[(f64, f64); N], js: &JointSpace<N>) -> Self {
+        let mut e = Self {
+            valid: true,
+            ..Self::default()
+        };
+        e.q[..N].copy_from_slice(&x.q);
+        e.qd[..N].copy_from_slice(&x.qd);
+        e.cs[..N].copy_from_slice(cs);
+        for i in 0..N {
+            e.mass[i][..N].copy_from_slice(&js.mass[i]);
+        }
+        e.bias[..N].copy_from_slice(&js.bias);
+        e
+    }
 }
 
 impl Arm {
@@ -845,7 +978,11 @@ impl Arm {
         let n = model.dof();
         state.q[..n].copy_from_slice(&q0[..n]);
         state.qd[..n].copy_from_slice(&qd0[..n]);
-        Self { model, state }
+        Self {
+            model,
+            state,
+            end: EndOfStep::default(),
+        }
     }
 
     /// The model.
@@ -891,9 +1028,18 @@ impl Arm {
         self.energies_of(&o)
     }
 
-    /// The observation ([`ArmModel::observe`]) at the current state.
+    /// The observation ([`ArmModel::observe`]) at the current state; after a step from the
+    /// dynamics the step computed at its end.
     pub fn observe(&self) -> ArmObservation {
-        self.model.observe(&self.state.q, &self.state.qd)
+        fn run<const N: usize>(arm: &Arm) -> ArmObservation {
+            let x = Stage::<N>::of(&arm.state);
+            let (cs, js) = arm
+                .end
+                .get(&x)
+                .unwrap_or_else(|| arm.model.joint_space_at(&x));
+            arm.model.observe_from(&x, &cs, &js)
+        }
+        with_dof!(self.dof(), run::<N>(self))
     }
 
     /// The energies of an observation of the current state.
@@ -918,11 +1064,12 @@ fn step_n<const N: usize>(arm: &mut Arm, inputs: &ArmInputs, h: f64) {
     let full = (h / base + 1e-9).floor();
     let rest = h - full * base;
     let mut x = Stage::<N>::of(&arm.state);
+    let mut start = arm.end.get(&x);
     for _ in 0..full as u64 {
-        base_step(&arm.model, &mut x, &tau, base);
+        base_step(&arm.model, &mut x, &tau, base, start.take());
     }
     if rest > 1e-9 * base {
-        base_step(&arm.model, &mut x, &tau, rest);
+        base_step(&arm.model, &mut x, &tau, rest, start.take());
     }
     // A joint coming to rest under friction approaches zero speed exponentially; below
     // 1e-100 rad/s (physically zero) the speed is set to zero before its products reach the
@@ -933,14 +1080,23 @@ fn step_n<const N: usize>(arm: &mut Arm, inputs: &ArmInputs, h: f64) {
         }
     }
     x.store(&mut arm.state);
+    let (cs, js) = arm.model.joint_space_at(&x);
+    arm.end = EndOfStep::of(&x, &cs, &js);
 }
 
 /// One base step: the derivative at its start decides the substeps and is the first RK4
 /// stage of the first substep. Each substep takes one `sin_cos` per joint; its stages'
-/// angles are offsets from the substep's start ([`recursive::shifted_trig`]).
-fn base_step<const N: usize>(model: &ArmModel, x: &mut Stage<N>, tau: &[f64; N], hb: f64) {
-    let mut cs = recursive::joint_trig::<N>(&model.local, &x.q);
-    let mut k1 = model.derivative(x, &cs, tau);
+/// angles are offsets from the substep's start ([`recursive::shifted_trig`]). `start`: the
+/// trigonometry and joint-space dynamics at `x` when the previous step left them.
+fn base_step<const N: usize>(
+    model: &ArmModel,
+    x: &mut Stage<N>,
+    tau: &[f64; N],
+    hb: f64,
+    start: Option<([(f64, f64); N], JointSpace<N>)>,
+) {
+    let (mut cs, js) = start.unwrap_or_else(|| model.joint_space_at(x));
+    let mut k1 = model.derivative_from(x, &js, tau);
     let n = model.substeps(x, &k1, hb);
     let dt = hb / f64::from(n);
     let stage = |x: &Stage<N>, cs: &[(f64, f64); N], k: &Stage<N>, s: f64| {

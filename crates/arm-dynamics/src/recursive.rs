@@ -251,7 +251,7 @@ pub(crate) fn mass_matrix<const N: usize>(
 pub(crate) fn gravity_and_potential<const N: usize>(
     joints: &[LocalJoint],
     rot: &[Matrix3<f64>; N],
-    comp: &[Composite; N],
+    comp: &[MassMoment; N],
     gravity: &Vector3<f64>,
 ) -> ([f64; N], f64) {
     let mut tau = [0.0; N];
@@ -267,6 +267,41 @@ pub(crate) fn gravity_and_potential<const N: usize>(
         }
     }
     (tau, potential)
+}
+
+/// Mass and first moment of a composite body in its joint's frame: all that gravity sees.
+#[derive(Clone, Copy)]
+pub(crate) struct MassMoment {
+    pub mass: f64,
+    pub h: Vector3<f64>,
+}
+
+/// The composites' masses and first moments without their inertias, for g(q) alone: the
+/// same sums as [`composites`] (so the same g(q) to the bit), at a fraction of the cost.
+#[inline(always)]
+pub(crate) fn mass_moments<const N: usize>(
+    joints: &[LocalJoint],
+    rot: &[Matrix3<f64>; N],
+) -> [MassMoment; N] {
+    let mut out = [MassMoment {
+        mass: 0.0,
+        h: Vector3::zeros(),
+    }; N];
+    for i in (0..N).rev() {
+        let j = &joints[i];
+        let mut c = MassMoment {
+            mass: j.mass,
+            h: j.h,
+        };
+        if i + 1 < N {
+            let child = &out[i + 1];
+            let m = child.mass;
+            c.mass += m;
+            c.h += rot[i + 1] * child.h + joints[i + 1].p * m;
+        }
+        out[i] = c;
+    }
+    out
 }
 
 /// A point given in `F_N` expressed in the base frame.
@@ -290,7 +325,45 @@ fn sandwich_zz(q: &Matrix3<f64>, i: &Matrix3<f64>) -> f64 {
     v.dot(&(i * v))
 }
 
-/// The integrator's hot path: q̈ = M(q)⁻¹·(τ − C(q, q̇)q̇ − g(q)) in one pass.
+/// q̈ = M(q)⁻¹·(τ − C(q, q̇)q̇ − g(q)): [`joint_space`], then [`JointSpace::accelerations`]
+/// (the integrator's evaluation, as the tests check it).
+#[cfg(test)]
+pub(crate) fn accelerations<const N: usize>(
+    joints: &[LocalJoint],
+    neg_g1: &Vector3<f64>,
+    cs: &[(f64, f64); N],
+    qd: &[f64; N],
+    tau: &[f64; N],
+) -> [f64; N] {
+    joint_space::<N>(joints, neg_g1, cs, qd).accelerations(tau)
+}
+
+/// The joint-space dynamics at one state `(q, q̇)`: M(q) and the bias torques
+/// C(q, q̇)q̇ + g(q). They do not depend on the applied torques, so the state at the end of
+/// a communication step yields both the arm's outputs (kinetic energy) and, with the next
+/// step's inputs, that step's first RK4 stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct JointSpace<const N: usize> {
+    pub mass: [[f64; N]; N],
+    pub bias: [f64; N],
+}
+
+impl<const N: usize> JointSpace<N> {
+    /// q̈ = M⁻¹·(τ − bias).
+    #[inline(always)]
+    pub(crate) fn accelerations(&self, tau: &[f64; N]) -> [f64; N] {
+        let mut rhs = *tau;
+        for (r, b) in rhs.iter_mut().zip(&self.bias) {
+            *r -= b;
+        }
+        if !adjugate_solve::<N>(&self.mass, &mut rhs) {
+            ldlt_solve::<N>(&self.mass, &mut rhs);
+        }
+        rhs
+    }
+}
+
+/// The integrator's hot path: M(q) and C(q, q̇)q̇ + g(q) in one pass.
 ///
 /// The same algorithms as [`rnea`], [`composites`] and [`mass_matrix`] (and checked against
 /// them), with what the first joint makes trivial left out: the base does not turn, so
@@ -299,13 +372,12 @@ fn sandwich_zz(q: &Matrix3<f64>, i: &Matrix3<f64>) -> f64 {
 /// of its composite body only the inertia about z enters M. Joint 1's rotation is never
 /// built: gravity enters in its pre-rotation frame, `neg_g1` = r₁ᵀ·(−g).
 #[inline(always)]
-pub(crate) fn accelerations<const N: usize>(
+pub(crate) fn joint_space<const N: usize>(
     joints: &[LocalJoint],
     neg_g1: &Vector3<f64>,
     cs: &[(f64, f64); N],
     qd: &[f64; N],
-    tau: &[f64; N],
-) -> [f64; N] {
+) -> JointSpace<N> {
     let zero = Vector3::zeros();
     let mut rot = [Matrix3::zeros(); N];
     for i in 1..N {
@@ -340,7 +412,7 @@ pub(crate) fn accelerations<const N: usize>(
         a[i] = rot[i].tr_mul(&a_at);
     }
     // Backward: bias torques; the composites alongside.
-    let mut rhs = *tau;
+    let mut bias = [0.0; N];
     let (mut f_c, mut n_c) = (zero, zero);
     let mut comp = [Composite {
         mass: 0.0,
@@ -365,7 +437,7 @@ pub(crate) fn accelerations<const N: usize>(
             n += qr * n_c + p.cross(&f_child);
             c.add_child(&comp[i + 1], qr, &p);
         }
-        rhs[i] -= n.z;
+        bias[i] = n.z;
         f_c = f;
         n_c = n;
         comp[i] = c;
@@ -386,7 +458,7 @@ pub(crate) fn accelerations<const N: usize>(
             + m * (p.x * p.x + p.y * p.y)
             + 2.0 * (p.x * h.x + p.y * h.y);
     }
-    rhs[0] -= n0z;
+    bias[0] = n0z;
     // M from the composites (mass_matrix), the last hop to joint 1 for the z part only.
     let mut m = [[0.0; N]; N];
     m[0][0] = m00;
@@ -407,8 +479,56 @@ pub(crate) fn accelerations<const N: usize>(
         m[i][0] = m0;
         m[0][i] = m0;
     }
-    ldlt_solve::<N>(&m, &mut rhs);
-    rhs
+    JointSpace { mass: m, bias }
+}
+
+/// Solves `M x = b` for the symmetric positive-definite M of a 2- or 3-joint chain by its
+/// adjugate, `x = adj(M)·b / det M`, and returns `true`; `false` (b untouched) for other
+/// sizes and a determinant that is not positive, which [`ldlt_solve`] then handles.
+///
+/// Why: the solve ends every RK4 stage, and the next stage waits for it. LDLᵀ chains one
+/// division per pivot, each waiting for the previous one; here the cofactors are
+/// independent products and a single division remains, so the stage's critical path is
+/// shorter. M of these chains is well conditioned (the link inertias about each axis are of
+/// one order), and the result agrees with LDLᵀ to rounding (tested).
+#[inline(always)]
+pub(crate) fn adjugate_solve<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) -> bool {
+    match N {
+        2 => {
+            let (a, c, d) = (m[0][0], m[0][1], m[1][1]);
+            let det = a * d - c * c;
+            if det.is_nan() || det <= 0.0 {
+                return false;
+            }
+            let inv = 1.0 / det;
+            let (b0, b1) = (b[0], b[1]);
+            b[0] = (d * b0 - c * b1) * inv;
+            b[1] = (a * b1 - c * b0) * inv;
+            true
+        }
+        3 => {
+            let (a, bb, c) = (m[0][0], m[0][1], m[0][2]);
+            let (d, e, f) = (m[1][1], m[1][2], m[2][2]);
+            // Cofactors of the symmetric matrix [[a, bb, c], [bb, d, e], [c, e, f]].
+            let c00 = d * f - e * e;
+            let c01 = c * e - bb * f;
+            let c02 = bb * e - c * d;
+            let c11 = a * f - c * c;
+            let c12 = bb * c - a * e;
+            let c22 = a * d - bb * bb;
+            let det = a * c00 + bb * c01 + c * c02;
+            if det.is_nan() || det <= 0.0 {
+                return false;
+            }
+            let inv = 1.0 / det;
+            let (b0, b1, b2) = (b[0], b[1], b[2]);
+            b[0] = (c00 * b0 + c01 * b1 + c02 * b2) * inv;
+            b[1] = (c01 * b0 + c11 * b1 + c12 * b2) * inv;
+            b[2] = (c02 * b0 + c12 * b1 + c22 * b2) * inv;
+            true
+        }
+        _ => false,
+    }
 }
 
 /// Solves `M x = b` for a symmetric positive-definite `M` by LDLᵀ (no square roots);

@@ -554,3 +554,111 @@ fn a_joint_that_moves_no_inertia_is_refused_when_the_model_is_built() {
     params.bodies[2].inertia = [1e-3, 1e-3, 1e-3, 0.0, 0.0, 0.0];
     assert!(ArmModel::new(&chain, params).is_ok());
 }
+
+#[test]
+fn the_allocation_free_gravity_and_the_observation_match_the_general_algorithms() {
+    // gravity_torques_into (composite masses and first moments) against g = rnea(q, 0, 0),
+    // which the pinocchio comparison checks; the observation's kinetic energy (from the
+    // integrator's M) against ½q̇ᵀMq̇ of the composite-rigid-body M.
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut chains: Vec<Chain> = Builtin::ALL.iter().map(|b| b.chain()).collect();
+    chains.push(planar(&[0.4, 0.3, 0.2, 0.1]));
+    for chain in &chains {
+        let model = ArmModel::new(chain, random_params(chain, &mut rng)).unwrap();
+        let n = model.dof();
+        for _ in 0..50 {
+            let q: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let want = model.gravity_torques(&q);
+            let mut got = [f64::NAN; MAX_DOF];
+            model.gravity_torques_into(&q, &mut got);
+            let scale = 1.0 + want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            for i in 0..n {
+                assert!(
+                    (got[i] - want[i]).abs() < 1e-12 * scale,
+                    "{} joint {i}: {} vs {}",
+                    chain.name,
+                    got[i],
+                    want[i]
+                );
+            }
+            assert!(got[n..].iter().all(|v| v.is_nan()), "wrote past the chain");
+            let o = model.observe(&q, &qd);
+            assert_eq!(&o.gravity_torque[..n], &got[..n], "one gravity model");
+            let ke = model.kinetic_energy(&q, &qd);
+            assert!(
+                (o.kinetic - ke).abs() < 1e-12 * (1.0 + ke),
+                "{} vs {ke}",
+                o.kinetic
+            );
+        }
+    }
+}
+
+#[test]
+fn what_a_step_keeps_for_the_next_changes_no_result() {
+    // The dynamics a step computes at its end serve the outputs and the next step's first
+    // stage; an arm without them (a restored FMU state, a fresh arm in the same state) must
+    // give the same outputs and trajectory to the bit.
+    let chain = Builtin::ThreeDof.chain();
+    let model = ArmModel::new(&chain, ArmParams::defaults_for(&chain)).unwrap();
+    let mut inputs = ArmInputs::default();
+    inputs.spring_torque[..3].copy_from_slice(&[3.0, 25.0, 4.0]);
+    let mut warm = Arm::new(model.clone(), &[-0.3, 0.7, 0.1], &[0.2, -0.8, 0.3]);
+    for k in 0..200 {
+        inputs.interaction_torque[1] = (k as f64 * 0.05).sin();
+        warm.step(&inputs, 1e-3);
+        let s = *warm.state();
+        let mut cold = Arm::new(model.clone(), &s.q, &s.qd);
+        cold.state = s;
+        assert_eq!(warm.observe(), cold.observe());
+        assert_eq!(warm.energies(), cold.energies());
+        let restored: Arm = serde_json::from_str(&serde_json::to_string(&warm).unwrap()).unwrap();
+        let (mut a, mut b) = (warm.clone(), restored);
+        a.step(&inputs, 1e-3);
+        b.step(&inputs, 1e-3);
+        assert_eq!(a.state(), b.state());
+    }
+    assert!(warm.end.valid, "the step keeps its end dynamics");
+}
+
+#[test]
+fn the_adjugate_solve_agrees_with_ldlt_and_declines_what_it_cannot_solve() {
+    fn check<const N: usize>(rng: &mut ChaCha8Rng, cond: f64) -> f64 {
+        // M = Q·diag·Qᵀ with eigenvalues spread over `cond`, Q from a random matrix's QR.
+        let a = nalgebra::DMatrix::<f64>::from_fn(N, N, |_, _| rng.random_range(-1.0..1.0));
+        let q = a.qr().q();
+        let d = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_fn(N, |i, _| {
+            cond.powf(i as f64 / (N - 1) as f64) * 0.05
+        }));
+        let m = &q * d * q.transpose();
+        let mm: [[f64; N]; N] =
+            std::array::from_fn(|i| std::array::from_fn(|k| 0.5 * (m[(i, k)] + m[(k, i)])));
+        let b: [f64; N] = std::array::from_fn(|_| rng.random_range(-10.0..10.0));
+        let (mut x, mut y) = (b, b);
+        assert!(recursive::adjugate_solve::<N>(&mm, &mut x));
+        recursive::ldlt_solve::<N>(&mm, &mut y);
+        let scale = y.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        (0..N)
+            .map(|i| (x[i] - y[i]).abs() / scale)
+            .fold(0.0, f64::max)
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for cond in [1.0, 10.0, 1e3] {
+        for _ in 0..200 {
+            let e2 = check::<2>(&mut rng, cond);
+            let e3 = check::<3>(&mut rng, cond);
+            assert!(
+                e2.max(e3) < 1e-15 * cond * 50.0,
+                "cond {cond}: {e2:e} {e3:e}"
+            );
+        }
+    }
+    // Not positive definite, or another size: declined, b untouched.
+    let mut b = [1.0, 2.0, 3.0];
+    assert!(!recursive::adjugate_solve::<3>(&[[0.0; 3]; 3], &mut b));
+    assert!(!recursive::adjugate_solve::<3>(&[[f64::NAN; 3]; 3], &mut b));
+    assert_eq!(b, [1.0, 2.0, 3.0]);
+    let mut b1 = [1.0];
+    assert!(!recursive::adjugate_solve::<1>(&[[2.0]], &mut b1));
+}

@@ -187,26 +187,84 @@ impl Path {
 
     /// Value of channel `column` at a position from [`Path::locate`].
     pub fn value_at(&self, column: usize, at: PathPosition, interpolation: Interpolation) -> f64 {
+        self.value_with(column, &self.weights(at, interpolation))
+    }
+
+    /// The interpolation weights at a position from [`Path::locate`]: they depend on the
+    /// position only, so a player sampling many channels at one time computes them once
+    /// ([`Path::value_with`] per channel gives what [`Path::value_at`] gives, to the bit).
+    pub fn weights(&self, at: PathPosition, interpolation: Interpolation) -> PathWeights {
+        match at {
+            PathPosition::Start => PathWeights::Row(0),
+            PathPosition::End => PathWeights::Row(self.times.len() - 1),
+            PathPosition::Interval { index, fraction } => match interpolation {
+                Interpolation::Linear => PathWeights::Linear { index, fraction },
+                Interpolation::Cubic => {
+                    let dt = self.times[index + 1] - self.times[index];
+                    let s = fraction;
+                    let (s2, s3) = (s * s, s * s * s);
+                    PathWeights::Cubic {
+                        index,
+                        h00: 2.0 * s3 - 3.0 * s2 + 1.0,
+                        h10_dt: (s3 - 2.0 * s2 + s) * dt,
+                        h01: -2.0 * s3 + 3.0 * s2,
+                        h11_dt: (s3 - s2) * dt,
+                    }
+                }
+            },
+        }
+    }
+
+    /// Value of channel `column` with the weights from [`Path::weights`].
+    pub fn value_with(&self, column: usize, w: &PathWeights) -> f64 {
         let ys = &self.columns[column];
-        let (i, s) = match at {
-            PathPosition::Start => return ys[0],
-            PathPosition::End => return ys[ys.len() - 1],
-            PathPosition::Interval { index, fraction } => (index, fraction),
-        };
-        match interpolation {
-            Interpolation::Linear => ys[i] + s * (ys[i + 1] - ys[i]),
-            Interpolation::Cubic => {
-                let dt = self.times[i + 1] - self.times[i];
+        match *w {
+            PathWeights::Row(i) => ys[i],
+            PathWeights::Linear {
+                index: i,
+                fraction: s,
+            } => ys[i] + s * (ys[i + 1] - ys[i]),
+            PathWeights::Cubic {
+                index: i,
+                h00,
+                h10_dt,
+                h01,
+                h11_dt,
+            } => {
+                // The Hermite basis: values at both rows, slopes scaled by the interval.
                 let m = &self.slopes[column];
-                let (s2, s3) = (s * s, s * s * s);
-                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-                let h10 = s3 - 2.0 * s2 + s;
-                let h01 = -2.0 * s3 + 3.0 * s2;
-                let h11 = s3 - s2;
-                h00 * ys[i] + h10 * dt * m[i] + h01 * ys[i + 1] + h11 * dt * m[i + 1]
+                h00 * ys[i] + h10_dt * m[i] + h01 * ys[i + 1] + h11_dt * m[i + 1]
             }
         }
     }
+}
+
+/// Interpolation weights at one time of a [`Path`] (see [`Path::weights`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PathWeights {
+    /// Before or after the path: this row's value is held.
+    Row(usize),
+    /// Linear between rows `index` and `index + 1`.
+    Linear {
+        /// First row of the interval.
+        index: usize,
+        /// Position in the interval, [0, 1).
+        fraction: f64,
+    },
+    /// Cubic Hermite between rows `index` and `index + 1`: the basis functions, the slope
+    /// ones multiplied by the interval's length.
+    Cubic {
+        /// First row of the interval.
+        index: usize,
+        /// Weight of the first row's value.
+        h00: f64,
+        /// Weight of the first row's slope × interval.
+        h10_dt: f64,
+        /// Weight of the second row's value.
+        h01: f64,
+        /// Weight of the second row's slope × interval.
+        h11_dt: f64,
+    },
 }
 
 /// Where a time falls in a [`Path`] (see [`Path::locate`]).
@@ -339,5 +397,58 @@ impl PushRelease {
     /// End of the release \[s\].
     pub fn end(&self) -> f64 {
         self.start + self.duration
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_weights_give_the_hermite_and_linear_formulas_to_the_bit() {
+        // Two channels on uneven rows; the reference is the per-channel formula written out.
+        let times: Vec<f64> = (0..30)
+            .map(|k| 0.1 * k as f64 + 0.013 * (k % 4) as f64)
+            .collect();
+        let a: Vec<f64> = times.iter().map(|t| (2.0 * t).sin()).collect();
+        let b: Vec<f64> = times.iter().map(|t| t * t - 0.5 * t).collect();
+        let p = Path::new(vec!["a".into(), "b".into()], times.clone(), vec![a, b]).unwrap();
+        let mut hint = 0;
+        let mut checked = 0;
+        for k in 0..3300 {
+            let t = k as f64 * 1e-3 - 0.1;
+            let at = p.locate(t, hint);
+            hint = at.hint();
+            for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
+                let w = p.weights(at, interpolation);
+                for c in 0..2 {
+                    let ys = &p.columns[c];
+                    let want = match at {
+                        PathPosition::Start => ys[0],
+                        PathPosition::End => ys[ys.len() - 1],
+                        PathPosition::Interval {
+                            index: i,
+                            fraction: s,
+                        } => match interpolation {
+                            Interpolation::Linear => ys[i] + s * (ys[i + 1] - ys[i]),
+                            Interpolation::Cubic => {
+                                let dt = times[i + 1] - times[i];
+                                let m = &p.slopes[c];
+                                let (s2, s3) = (s * s, s * s * s);
+                                (2.0 * s3 - 3.0 * s2 + 1.0) * ys[i]
+                                    + (s3 - 2.0 * s2 + s) * dt * m[i]
+                                    + (-2.0 * s3 + 3.0 * s2) * ys[i + 1]
+                                    + (s3 - s2) * dt * m[i + 1]
+                            }
+                        },
+                    };
+                    let got = p.value_with(c, &w);
+                    assert_eq!(got.to_bits(), want.to_bits(), "t = {t}, channel {c}");
+                    assert_eq!(got.to_bits(), p.value_at(c, at, interpolation).to_bits());
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 3300 * 4);
     }
 }

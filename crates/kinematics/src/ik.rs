@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
 use crate::anfis::{IkNetworks, Scratch};
 use crate::chain::{Chain, CompiledChain, Convention, Limits};
-use crate::refine::{Outcome, Refinement, Target};
+use crate::refine::{FrameMemo, Outcome, Refinement, Target};
 
 /// Geometry of the 2-dof scapular chain: `x = a2·c2·c1 − d2·s1`, `y = a2·c2·s1 + d2·c1`,
 /// `z = a2·s2 + d1` (§2.6.1).
@@ -277,6 +277,8 @@ pub struct AnfisIk {
     limits: Vec<Limits>,
     /// The networks' chain multiplied out for the refinement's FK.
     fast: CompiledChain,
+    /// The FK of the last refined output, where the next call's continuation starts.
+    memo: FrameMemo,
     /// Settings of the refinement stage.
     pub refinement: Refinement,
 }
@@ -292,6 +294,7 @@ impl AnfisIk {
             scratch,
             limits,
             fast,
+            memo: FrameMemo::default(),
             refinement: Refinement::default(),
         }
     }
@@ -348,6 +351,7 @@ impl AnfisIk {
             scratch,
             limits,
             fast,
+            memo,
             refinement,
         } = self;
         let seed = |s: &mut [f64]| {
@@ -356,7 +360,7 @@ impl AnfisIk {
                 s[*j] = limits[*j].clamp(net.eval_with(features, sc));
             }
         };
-        refinement.solve_with(fast, limits, target, seed, previous, out)
+        refinement.solve_with_memo(fast, limits, target, seed, previous, out, memo)
     }
 
     /// Solves a whole path, each sample refined from the network output and continuous with

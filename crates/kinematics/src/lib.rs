@@ -34,6 +34,6 @@ pub use anfis::{Anfis, IkNetworks, MfKind, TrainOptions};
 pub use chain::{Chain, CompiledChain, Convention, JointFrames, Limits, Link};
 pub use ik::{AnfisIk, Branch, Differential, TwoDof};
 pub use pose::{InputRepr, Pose};
-pub use refine::{Outcome, Refinement, Run, Target};
+pub use refine::{FrameMemo, Outcome, Refinement, Run, Target};
 pub use spec::{Builtin, CHAIN_ITEMS, ChainSpec, load_chain};
 pub use trajectory::{Density, IkErrors, JointTrajectory};

@@ -138,8 +138,10 @@ impl Default for Refinement {
     }
 }
 
-/// Work arrays of one evaluation: residual, Jacobian (column-major, 6 × n), cost, and the
-/// reached position and y axis.
+/// Work arrays of one evaluation: residual, Jacobian (column-major, 6 × n: all six rows,
+/// also for a position-only target, so that it does not depend on the target), cost, and
+/// the reached position and y axis.
+#[derive(Clone, Copy)]
 struct Eval {
     r: [f64; 6],
     j: [[f64; 6]; MAX_DOF],
@@ -169,16 +171,96 @@ pub struct Run {
 const DAMPING_FROM_SEED: f64 = 1e-3;
 const DAMPING_FROM_PREVIOUS: f64 = 1e-6;
 
+/// The forward kinematics and Jacobian of the configuration a
+/// [`Refinement::solve_with_memo`] call returned. The next call along a path starts its
+/// continuation run from exactly that configuration (`previous`), so its first evaluation
+/// needs only the residual against the new target — one forward kinematics saved per call
+/// (of about three along a smooth path) — with the same result to the bit.
+///
+/// Valid for one chain: start from `FrameMemo::default()` again when the chain changes.
+/// It is looked up by the configuration's bits and the axis weight, so a stale memo is
+/// never used for another configuration.
+#[derive(Clone, Copy, Default)]
+pub struct FrameMemo {
+    entry: Option<MemoEntry>,
+}
+
+#[derive(Clone, Copy)]
+struct MemoEntry {
+    q: [f64; MAX_DOF],
+    n: usize,
+    axis_length: f64,
+    p: Vector3<f64>,
+    y: Vector3<f64>,
+    j: [[f64; 6]; MAX_DOF],
+}
+
+impl std::fmt::Debug for FrameMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.entry {
+            Some(e) => write!(f, "FrameMemo({:?})", &e.q[..e.n]),
+            None => f.write_str("FrameMemo(empty)"),
+        }
+    }
+}
+
+impl FrameMemo {
+    /// The memorised evaluation of `q` (bit for bit) under `axis_length`.
+    fn lookup(&self, q: &[f64], axis_length: f64) -> Option<&MemoEntry> {
+        self.entry.as_ref().filter(|e| {
+            e.n == q.len()
+                && e.axis_length.to_bits() == axis_length.to_bits()
+                && e.q[..e.n]
+                    .iter()
+                    .zip(q)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        })
+    }
+
+    fn store(&mut self, q: &[f64], axis_length: f64, e: &Eval) {
+        let mut m = MemoEntry {
+            q: [0.0; MAX_DOF],
+            n: q.len(),
+            axis_length,
+            p: e.p,
+            y: e.y,
+            j: e.j,
+        };
+        m.q[..q.len()].copy_from_slice(q);
+        self.entry = Some(m);
+    }
+}
+
 impl Refinement {
     fn eval(&self, chain: &impl JointFrames, target: &Target, q: &[f64], jacobian: bool) -> Eval {
         let mut origins = [Vector3::zeros(); MAX_DOF];
         let mut axes = [Vector3::zeros(); MAX_DOF];
         let (p, rot) = chain.frames(q, &mut origins, &mut axes);
         let y = rot.column(1).into_owned();
+        let mut j = [[0.0; 6]; MAX_DOF];
+        if jacobian {
+            for (i, col) in j.iter_mut().enumerate().take(q.len()) {
+                let lin = axes[i].cross(&(p - origins[i]));
+                col[..3].copy_from_slice(lin.as_slice());
+                let ang = axes[i].cross(&y) * self.axis_length;
+                col[3..6].copy_from_slice(ang.as_slice());
+            }
+        }
+        self.residual(target, p, y, j)
+    }
+
+    /// The evaluation at a configuration whose position, y axis and Jacobian are known.
+    fn residual(
+        &self,
+        target: &Target,
+        p: Vector3<f64>,
+        y: Vector3<f64>,
+        j: [[f64; 6]; MAX_DOF],
+    ) -> Eval {
         let dp = target.position - p;
         let mut e = Eval {
             r: [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0],
-            j: [[0.0; 6]; MAX_DOF],
+            j,
             rows: 3,
             cost: 0.0,
             p,
@@ -190,16 +272,6 @@ impl Refinement {
             e.rows = 6;
         }
         e.cost = e.r[..e.rows].iter().map(|v| v * v).sum();
-        if jacobian {
-            for (i, col) in e.j.iter_mut().enumerate().take(q.len()) {
-                let lin = axes[i].cross(&(p - origins[i]));
-                col[..3].copy_from_slice(lin.as_slice());
-                if e.rows == 6 {
-                    let ang = axes[i].cross(&y) * self.axis_length;
-                    col[3..6].copy_from_slice(ang.as_slice());
-                }
-            }
-        }
         e
     }
 
@@ -236,14 +308,23 @@ impl Refinement {
         q: &mut [f64],
         max_iterations: usize,
     ) -> (f64, usize) {
-        let (run, _) = self.run(chain, limits, target, q, max_iterations, DAMPING_FROM_SEED);
+        let (run, _) = self.run(
+            chain,
+            limits,
+            target,
+            q,
+            max_iterations,
+            DAMPING_FROM_SEED,
+            None,
+        );
         (run.cost, run.steps)
     }
 
     /// [`Refinement::refine`] with the convergence flag, the initial damping (relative to the
-    /// largest diagonal entry of `JᵀJ`) and the final evaluation.
-    // Index loops read like the matrix algebra they implement.
-    #[allow(clippy::needless_range_loop)]
+    /// largest diagonal entry of `JᵀJ`) and the final evaluation; `memo` may hold the
+    /// starting point's forward kinematics.
+    // Index loops read like the matrix algebra they implement; the arguments are the run's.
+    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
     fn run(
         &self,
         chain: &impl JointFrames,
@@ -252,6 +333,7 @@ impl Refinement {
         q: &mut [f64],
         max_iterations: usize,
         initial_damping: f64,
+        memo: Option<&FrameMemo>,
     ) -> (Run, Eval) {
         let n = q.len();
         assert!(
@@ -261,7 +343,10 @@ impl Refinement {
         for (v, l) in q.iter_mut().zip(limits) {
             *v = if v.is_finite() { l.clamp(*v) } else { l.mid() };
         }
-        let mut cur = self.eval(chain, target, q, true);
+        let mut cur = match memo.and_then(|m| m.lookup(q, self.axis_length)) {
+            Some(m) => self.residual(target, m.p, m.y, m.j),
+            None => self.eval(chain, target, q, true),
+        };
         let tol2 = self.tolerance * self.tolerance;
         // Rounding of the residual: the FK's coordinates carry tens of ulps after the chain
         // of link products (measured: the gradient stalls at |J_iᵀr|/|J_i| ≈ 1e-15 m on the
@@ -407,6 +492,26 @@ impl Refinement {
         previous: Option<&[f64]>,
         out: &mut [f64],
     ) -> Outcome {
+        let mut memo = FrameMemo::default();
+        self.solve_with_memo(chain, limits, target, seed, previous, out, &mut memo)
+    }
+
+    /// [`Refinement::solve_with`] for a caller that tracks a path and keeps a [`FrameMemo`]
+    /// for `chain` between the calls: the run from `previous` (the last call's output)
+    /// starts from the memorised evaluation instead of the forward kinematics, and the memo
+    /// is left holding this call's output. Same results as `solve_with` to the bit.
+    // The arguments are `solve_with`'s and the memo.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_with_memo(
+        &self,
+        chain: &impl JointFrames,
+        limits: &[Limits],
+        target: &Target,
+        seed: impl FnOnce(&mut [f64]),
+        previous: Option<&[f64]>,
+        out: &mut [f64],
+        memo: &mut FrameMemo,
+    ) -> Outcome {
         let n = out.len();
         let reach = self.reach_tolerance * self.reach_tolerance;
         let mut iterations = 0;
@@ -421,11 +526,13 @@ impl Refinement {
                 &mut b[..n],
                 self.max_iterations,
                 DAMPING_FROM_PREVIOUS,
+                Some(memo),
             );
             iterations += run.steps;
             let moved = (0..n).map(|i| (b[i] - prev[i]).abs()).fold(0.0, f64::max);
             if run.converged && run.cost <= reach && moved <= self.continuation_step {
                 out.copy_from_slice(&b[..n]);
+                memo.store(out, self.axis_length, &e);
                 let mut outcome = self.outcome(target, &e.p, &e.y);
                 outcome.iterations = iterations;
                 outcome.fixed_point = true;
@@ -447,6 +554,7 @@ impl Refinement {
             &mut a[..n],
             first_iterations,
             DAMPING_FROM_SEED,
+            None,
         );
         iterations += run_a.steps;
         let (mut best, mut best_run, mut best_eval) = (a, run_a, e_a);
@@ -474,11 +582,13 @@ impl Refinement {
                 &mut best[..n],
                 4 * self.max_iterations,
                 DAMPING_FROM_SEED,
+                None,
             );
             iterations += run.steps;
             (best_run, best_eval) = (run, e);
         }
         out.copy_from_slice(&best[..n]);
+        memo.store(out, self.axis_length, &best_eval);
         let mut outcome = self.outcome(target, &best_eval.p, &best_eval.y);
         outcome.iterations = iterations;
         outcome.seeded = true;
@@ -643,7 +753,15 @@ mod tests {
         let target = least_squares_target(&chain, &truth);
         // From 1e-3 rad off, the previous output of a fast path.
         let mut q = [0.201, 1.299, 0.601];
-        let (run, _) = r.run(&chain, &lim, &target, &mut q, 8, DAMPING_FROM_PREVIOUS);
+        let (run, _) = r.run(
+            &chain,
+            &lim,
+            &target,
+            &mut q,
+            8,
+            DAMPING_FROM_PREVIOUS,
+            None,
+        );
         assert!(run.converged && run.steps <= 3, "{run:?}");
         // The residual is the offset (it cannot go), and the cost is stationary: central
         // differences of the cost vanish next to their size 1 mrad away.
@@ -749,5 +867,111 @@ mod tests {
             &mut out,
         );
         assert!(o.seeded && o.reachable, "{o:?}");
+    }
+
+    /// Counts the forward kinematics a refinement asks for.
+    struct Counting<'a, C: JointFrames> {
+        chain: &'a C,
+        calls: std::cell::Cell<usize>,
+    }
+
+    impl<C: JointFrames> JointFrames for Counting<'_, C> {
+        fn joints(&self) -> usize {
+            self.chain.joints()
+        }
+
+        fn frames(
+            &self,
+            q: &[f64],
+            origins: &mut [Vector3<f64>],
+            axes: &mut [Vector3<f64>],
+        ) -> (Vector3<f64>, nalgebra::Matrix3<f64>) {
+            self.calls.set(self.calls.get() + 1);
+            self.chain.frames(q, origins, axes)
+        }
+    }
+
+    #[test]
+    fn the_frame_memo_saves_one_forward_kinematics_per_call_and_changes_no_result() {
+        // Along a least-squares path and a position-only stretch, with a jump (both runs)
+        // in between: the outputs and outcomes with the memo equal those without, bit for bit.
+        let plain = Builtin::ThreeDof.chain();
+        let chain = Counting {
+            chain: &crate::chain::CompiledChain::new(&plain),
+            calls: std::cell::Cell::new(0),
+        };
+        let lim = plain.limits();
+        let r = Refinement::default();
+        let seed = [0.1, 1.0, 0.2];
+        let mut memo = FrameMemo::default();
+        let (mut prev_m, mut prev_p) = ([0.0; 3], [0.0; 3]);
+        let (mut calls_memo, mut calls_plain) = (0, 0);
+        for k in 0..600 {
+            let s = k as f64 * 1e-3;
+            let jump = if k >= 300 { 0.3 } else { 0.0 };
+            let q = [0.3 * (2.0 * s).sin(), 1.2 + 0.4 * s + jump, 0.5 - 0.3 * s];
+            let mut target = least_squares_target(&plain, &q);
+            if k >= 450 {
+                target.axis = None;
+            }
+            let first = k == 0;
+            let (mut out_m, mut out_p) = ([0.0; 3], [0.0; 3]);
+            chain.calls.set(0);
+            let om = r.solve_with_memo(
+                &chain,
+                &lim,
+                &target,
+                |x| x.copy_from_slice(&seed),
+                (!first).then_some(&prev_m[..]),
+                &mut out_m,
+                &mut memo,
+            );
+            calls_memo += chain.calls.get();
+            chain.calls.set(0);
+            let op = r.solve(
+                &chain,
+                &lim,
+                &target,
+                &seed,
+                (!first).then_some(&prev_p[..]),
+                &mut out_p,
+            );
+            calls_plain += chain.calls.get();
+            assert_eq!(om, op, "{k}");
+            assert!(
+                out_m
+                    .iter()
+                    .zip(&out_p)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{k}: {out_m:?} {out_p:?}"
+            );
+            (prev_m, prev_p) = (out_m, out_p);
+        }
+        // One FK saved on every call after the first.
+        assert_eq!(calls_plain - calls_memo, 599, "{calls_plain} {calls_memo}");
+        // A memo of another configuration is not used.
+        let other = [0.0, 1.0, 0.0];
+        let mut out = [0.0; 3];
+        chain.calls.set(0);
+        r.solve_with_memo(
+            &chain,
+            &lim,
+            &least_squares_target(&plain, &other),
+            |x| x.copy_from_slice(&seed),
+            Some(&other),
+            &mut out,
+            &mut memo,
+        );
+        let with_stale = chain.calls.get();
+        chain.calls.set(0);
+        r.solve(
+            &chain,
+            &lim,
+            &least_squares_target(&plain, &other),
+            &seed,
+            Some(&other),
+            &mut out,
+        );
+        assert_eq!(with_stale, chain.calls.get());
     }
 }

@@ -214,8 +214,8 @@ impl AdmittanceFmu {
                 return g;
             }
             if let Some(m) = &self.gravity_model {
-                let g = m.gravity_torques(&self.q[..n]);
-                s[..n].copy_from_slice(&g[..n]);
+                // Composite masses and first moments only, no allocation: once per step.
+                m.gravity_torques_into(&self.q[..n], &mut s[..n]);
             }
             self.gravity_cache = Some((self.q, s));
         } else {

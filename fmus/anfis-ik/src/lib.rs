@@ -22,8 +22,8 @@ use fmu_export::{Context, EnumType, FmuModel, ModelError, ParamError, StepResult
 use kinematics::anfis::Scratch;
 use kinematics::pose::rotation_from_rpy;
 use kinematics::{
-    Branch, Builtin, Chain, CompiledChain, Differential, IkNetworks, InputRepr, Limits, Refinement,
-    Target, TwoDof,
+    Branch, Builtin, Chain, CompiledChain, Differential, FrameMemo, IkNetworks, InputRepr, Limits,
+    Refinement, Target, TwoDof,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -272,6 +272,9 @@ struct Cache {
     two: Option<TwoDof>,
     /// `chain` multiplied out for the refinement's FK.
     fast: Option<CompiledChain>,
+    /// The FK of the last refined output, for the next step's continuation (reset with
+    /// `fast` whenever the chain is resolved).
+    memo: FrameMemo,
 }
 
 /// The AnfisIK model.
@@ -539,13 +542,14 @@ impl AnfisIkFmu {
                 };
                 let mut out = [0.0; 3];
                 let previous = (self.hist.k > 0).then_some(&self.hist.prev_raw[..dof]);
-                let outcome = refinement.solve_with(
+                let outcome = refinement.solve_with_memo(
                     fast,
                     &self.limits,
                     &target,
                     seed,
                     previous,
                     &mut out[..dof],
+                    &mut self.cache.memo,
                 );
                 refined = Some((out, outcome));
             }

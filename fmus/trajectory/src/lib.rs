@@ -108,16 +108,16 @@ impl TrajectoryFmu {
     }
 
     /// Samples every channel at the current time: one interval search (from the previous
-    /// step's interval) for all twelve.
+    /// step's interval) and one set of interpolation weights for all twelve.
     fn sample_channels(&mut self) {
         let Some(p) = &self.loaded else {
             self.values = [0.0; 12];
             return;
         };
         let at = p.locate(self.time - self.start_time, self.cursor);
-        let interpolation = self.interpolation();
+        let weights = p.weights(at, self.interpolation());
         for (value, column) in self.values.iter_mut().zip(self.columns) {
-            *value = column.map_or(0.0, |c| p.value_at(c, at, interpolation));
+            *value = column.map_or(0.0, |c| p.value_with(c, &weights));
         }
         self.cursor = at.hint();
     }
