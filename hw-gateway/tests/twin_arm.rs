@@ -25,11 +25,19 @@ fn hold(name: &str, arm: bool, seconds: f64) -> (Vec<f64>, Vec<JointOutputs>) {
     opts.arm = arm;
     let q0: Vec<f64> = opts.joints.iter().map(|j| j.initial_angle).collect();
     let handle = twin::spawn(opts).expect("twin starts");
-    let cfg = GatewayConfig {
+    // This test is about statics, not timing: on a loaded machine the twin's thread can
+    // miss the 0.8 ms reply window for a few cycles in a row (it failed 2 of 5 runs at load
+    // average 4–6 with TpdoMissing), so the frame watchdogs get a wide margin here. The
+    // default budgets are tested where timing is the point: `gateway_twin_udp.rs` injects
+    // each fault (dropped and late TPDOs, lost heartbeat, …) against them.
+    let mut cfg = GatewayConfig {
         drive_bus: drive.clone(),
         encoder_bus: enc.clone(),
         ..GatewayConfig::default()
     };
+    cfg.watchdog.tpdo_missing_cycles = 200;
+    cfg.watchdog.encoder_missing_cycles = 200;
+    cfg.watchdog.drive_heartbeat_ms = 100;
     let budgets = cfg.budgets();
     let mut gw = Gateway::with_buses(
         cfg,
