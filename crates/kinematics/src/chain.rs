@@ -56,6 +56,8 @@ impl Limits {
     }
 
     /// Saturates `q` into the interval, as the real-time model's saturation blocks do.
+    // Inline: called per joint and trial step of the refinement, and from other crates.
+    #[inline]
     pub fn clamp(&self, q: f64) -> f64 {
         q.clamp(self.lower, self.upper)
     }

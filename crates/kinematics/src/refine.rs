@@ -217,62 +217,84 @@ impl FrameMemo {
         })
     }
 
+    /// Overwrites the entry in place, copying only the `q.len()` Jacobian columns there are
+    /// (the others are never read: a lookup matches the joint count).
+    #[inline]
     fn store(&mut self, q: &[f64], axis_length: f64, e: &Eval) {
-        let mut m = MemoEntry {
+        let n = q.len();
+        let m = self.entry.get_or_insert(MemoEntry {
             q: [0.0; MAX_DOF],
-            n: q.len(),
+            n,
             axis_length,
             p: e.p,
             y: e.y,
-            j: e.j,
-        };
-        m.q[..q.len()].copy_from_slice(q);
-        self.entry = Some(m);
+            j: [[0.0; 6]; MAX_DOF],
+        });
+        m.q[..n].copy_from_slice(q);
+        (m.n, m.axis_length, m.p, m.y) = (n, axis_length, e.p, e.y);
+        m.j[..n].copy_from_slice(&e.j[..n]);
     }
 }
 
+/// An evaluation buffer before its first use (zero Jacobian columns beyond the joints).
+const EMPTY_EVAL: Eval = Eval {
+    r: [0.0; 6],
+    j: [[0.0; 6]; MAX_DOF],
+    rows: 0,
+    cost: 0.0,
+    p: Vector3::new(0.0, 0.0, 0.0),
+    y: Vector3::new(0.0, 0.0, 0.0),
+};
+
 impl Refinement {
     fn eval(&self, chain: &impl JointFrames, target: &Target, q: &[f64], jacobian: bool) -> Eval {
+        let mut e = EMPTY_EVAL;
+        self.eval_into(chain, target, q, jacobian, &mut e);
+        e
+    }
+
+    /// [`Refinement::eval`] written into `e` in place: the run keeps two buffers and swaps
+    /// their roles on an accepted step instead of copying 400 bytes. Without `jacobian` the
+    /// columns are left as they were (no caller reads them then); with it the first
+    /// `q.len()` columns are written and the others stay as they were (zero).
+    #[inline(always)]
+    fn eval_into(
+        &self,
+        chain: &impl JointFrames,
+        target: &Target,
+        q: &[f64],
+        jacobian: bool,
+        e: &mut Eval,
+    ) {
         let mut origins = [Vector3::zeros(); MAX_DOF];
         let mut axes = [Vector3::zeros(); MAX_DOF];
         let (p, rot) = chain.frames(q, &mut origins, &mut axes);
         let y = rot.column(1).into_owned();
-        let mut j = [[0.0; 6]; MAX_DOF];
         if jacobian {
-            for (i, col) in j.iter_mut().enumerate().take(q.len()) {
+            for (i, col) in e.j.iter_mut().enumerate().take(q.len()) {
                 let lin = axes[i].cross(&(p - origins[i]));
                 col[..3].copy_from_slice(lin.as_slice());
                 let ang = axes[i].cross(&y) * self.axis_length;
                 col[3..6].copy_from_slice(ang.as_slice());
             }
         }
-        self.residual(target, p, y, j)
+        e.p = p;
+        e.y = y;
+        self.residual_into(target, e);
     }
 
-    /// The evaluation at a configuration whose position, y axis and Jacobian are known.
-    fn residual(
-        &self,
-        target: &Target,
-        p: Vector3<f64>,
-        y: Vector3<f64>,
-        j: [[f64; 6]; MAX_DOF],
-    ) -> Eval {
-        let dp = target.position - p;
-        let mut e = Eval {
-            r: [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0],
-            j,
-            rows: 3,
-            cost: 0.0,
-            p,
-            y,
-        };
+    /// Residual and cost of an evaluation whose position, y axis and Jacobian are set.
+    #[inline(always)]
+    fn residual_into(&self, target: &Target, e: &mut Eval) {
+        let dp = target.position - e.p;
+        e.r = [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0];
+        e.rows = 3;
         if let Some(ys) = target.axis {
-            let dy = (ys - y) * self.axis_length;
+            let dy = (ys - e.y) * self.axis_length;
             e.r[3..6].copy_from_slice(dy.as_slice());
             e.rows = 6;
         }
         e.cost = e.r[..e.rows].iter().map(|v| v * v).sum();
-        e
     }
 
     /// Residuals and reachability from a reached position and y axis.
@@ -323,8 +345,8 @@ impl Refinement {
     /// [`Refinement::refine`] with the convergence flag, the initial damping (relative to the
     /// largest diagonal entry of `JᵀJ`) and the final evaluation; `memo` may hold the
     /// starting point's forward kinematics.
-    // Index loops read like the matrix algebra they implement; the arguments are the run's.
-    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+    // The arguments are the run's.
+    #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
         chain: &impl JointFrames,
@@ -335,18 +357,109 @@ impl Refinement {
         initial_damping: f64,
         memo: Option<&FrameMemo>,
     ) -> (Run, Eval) {
-        let n = q.len();
+        let mut evals = [EMPTY_EVAL; 2];
+        let (run, c) = self.run_in(
+            chain,
+            limits,
+            target,
+            q,
+            max_iterations,
+            initial_damping,
+            memo,
+            &mut evals,
+        );
+        (run, evals[c])
+    }
+
+    /// [`Refinement::run`] with the evaluation buffers given: the final evaluation is
+    /// `evals[i]` for the returned `i` (no copy of it on the path of a tracking call).
+    #[allow(clippy::too_many_arguments)]
+    fn run_in(
+        &self,
+        chain: &impl JointFrames,
+        limits: &[Limits],
+        target: &Target,
+        q: &mut [f64],
+        max_iterations: usize,
+        initial_damping: f64,
+        memo: Option<&FrameMemo>,
+        evals: &mut [Eval; 2],
+    ) -> (Run, usize) {
+        // One copy of the body per joint count of the shipped chains, with the count a
+        // constant: every loop over the joints (normal equations, Cholesky, Jacobian
+        // columns) unrolls and the work arrays stay in registers. The arithmetic and its
+        // order are the same in every copy, so the results are too, to the bit.
+        match q.len() {
+            3 => self.run_n(
+                chain,
+                limits,
+                target,
+                q,
+                max_iterations,
+                initial_damping,
+                memo,
+                evals,
+                3,
+            ),
+            2 => self.run_n(
+                chain,
+                limits,
+                target,
+                q,
+                max_iterations,
+                initial_damping,
+                memo,
+                evals,
+                2,
+            ),
+            n => self.run_n(
+                chain,
+                limits,
+                target,
+                q,
+                max_iterations,
+                initial_damping,
+                memo,
+                evals,
+                n,
+            ),
+        }
+    }
+
+    /// The body of [`Refinement::run`] for `n = q.len()` joints.
+    // Index loops read like the matrix algebra they implement; the arguments are the run's.
+    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run_n(
+        &self,
+        chain: &impl JointFrames,
+        limits: &[Limits],
+        target: &Target,
+        q: &mut [f64],
+        max_iterations: usize,
+        initial_damping: f64,
+        memo: Option<&FrameMemo>,
+        evals: &mut [Eval; 2],
+        n: usize,
+    ) -> (Run, usize) {
         assert!(
-            n <= MAX_DOF && n == limits.len(),
+            n <= MAX_DOF && n == q.len() && n == limits.len(),
             "refinement takes up to {MAX_DOF} joints matching the limits"
         );
+        let (q, limits) = (&mut q[..n], &limits[..n]);
         for (v, l) in q.iter_mut().zip(limits) {
             *v = if v.is_finite() { l.clamp(*v) } else { l.mid() };
         }
-        let mut cur = match memo.and_then(|m| m.lookup(q, self.axis_length)) {
-            Some(m) => self.residual(target, m.p, m.y, m.j),
-            None => self.eval(chain, target, q, true),
-        };
+        // `evals[c]` is the current point's evaluation, the other buffer the trial's.
+        let mut c = 0;
+        match memo.and_then(|m| m.lookup(q, self.axis_length)) {
+            Some(m) => {
+                (evals[0].p, evals[0].y) = (m.p, m.y);
+                evals[0].j[..n].copy_from_slice(&m.j[..n]);
+                self.residual_into(target, &mut evals[0]);
+            }
+            None => self.eval_into(chain, target, q, true, &mut evals[0]),
+        }
         let tol2 = self.tolerance * self.tolerance;
         // Rounding of the residual: the FK's coordinates carry tens of ulps after the chain
         // of link products (measured: the gradient stalls at |J_iᵀr|/|J_i| ≈ 1e-15 m on the
@@ -357,6 +470,7 @@ impl Refinement {
         let mut steps = 0;
         let mut converged = false;
         loop {
+            let cur = &evals[c];
             if cur.cost <= tol2 {
                 converged = true;
                 break;
@@ -417,11 +531,13 @@ impl Refinement {
             for i in 0..n {
                 trial[i] = limits[i].clamp(q[i] + g[i]);
             }
-            let next = self.eval(chain, target, &trial[..n], true);
-            if next.cost.is_finite() && next.cost < cur.cost {
+            let cur_cost = cur.cost;
+            let next = &mut evals[1 - c];
+            self.eval_into(chain, target, &trial[..n], true, next);
+            if next.cost.is_finite() && next.cost < cur_cost {
                 let moved = (0..n).map(|i| (trial[i] - q[i]).abs()).fold(0.0, f64::max);
                 q.copy_from_slice(&trial[..n]);
-                cur = next;
+                c = 1 - c;
                 lambda /= 10.0;
                 if moved < 1e-15 {
                     // Steps below rounding: nothing left to gain, although the tests above
@@ -436,11 +552,11 @@ impl Refinement {
             }
         }
         let run = Run {
-            cost: cur.cost,
+            cost: evals[c].cost,
             steps,
             converged,
         };
-        (run, cur)
+        (run, c)
     }
 
     /// Refined joint angles for `target`, written to `out`, from `seed` (e.g. the ANFIS
@@ -519,7 +635,8 @@ impl Refinement {
         if let Some(prev) = previous {
             let mut b = [0.0; MAX_DOF];
             b[..n].copy_from_slice(&prev[..n]);
-            let (run, e) = self.run(
+            let mut evals = [EMPTY_EVAL; 2];
+            let (run, c) = self.run_in(
                 chain,
                 limits,
                 target,
@@ -527,18 +644,20 @@ impl Refinement {
                 self.max_iterations,
                 DAMPING_FROM_PREVIOUS,
                 Some(memo),
+                &mut evals,
             );
+            let e = &evals[c];
             iterations += run.steps;
             let moved = (0..n).map(|i| (b[i] - prev[i]).abs()).fold(0.0, f64::max);
             if run.converged && run.cost <= reach && moved <= self.continuation_step {
                 out.copy_from_slice(&b[..n]);
-                memo.store(out, self.axis_length, &e);
+                memo.store(out, self.axis_length, e);
                 let mut outcome = self.outcome(target, &e.p, &e.y);
                 outcome.iterations = iterations;
                 outcome.fixed_point = true;
                 return outcome;
             }
-            from_previous = Some((b, run, e));
+            from_previous = Some((b, run, *e));
         }
         let mut a = [0.0; MAX_DOF];
         seed(&mut a[..n]);
@@ -600,6 +719,7 @@ impl Refinement {
 /// Solves `a·x = b` in place (`b` becomes `x`) for a symmetric positive-definite `n × n`
 /// block by Cholesky; `false` if a pivot is not positive.
 #[allow(clippy::needless_range_loop)]
+#[inline(always)]
 fn solve_spd(a: &mut [[f64; MAX_DOF]; MAX_DOF], b: &mut [f64; MAX_DOF], n: usize) -> bool {
     for j in 0..n {
         let mut d = a[j][j];
