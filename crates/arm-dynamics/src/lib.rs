@@ -61,7 +61,7 @@ mod recursive;
 
 use kinematics::{Chain, Convention, Limits};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use recursive::{JointSpace, LocalJoint};
+use recursive::{JointSpace, LocalJoint, RotatingBody};
 use serde::{Deserialize, Serialize};
 
 /// Largest chain this crate integrates (arrays are fixed-size to keep the step allocation
@@ -431,13 +431,19 @@ impl ArmModel {
             let inertia_o = inertia_c
                 + (Matrix3::from_diagonal_element(com.norm_squared()) - com * com.transpose())
                     * b.mass;
+            let (r, p) = (
+                *t.rotation.to_rotation_matrix().matrix(),
+                t.translation.vector,
+            );
+            let h = com * b.mass;
             local.push(LocalJoint {
-                r: *t.rotation.to_rotation_matrix().matrix(),
-                p: t.translation.vector,
+                r,
+                p,
                 theta0: j.theta0,
                 mass: b.mass,
-                h: com * b.mass,
+                h,
                 inertia_o,
+                in_parent: RotatingBody::new(&r, &p, b.mass, &h, &inertia_o),
             });
             carry = j.post;
         }
@@ -585,8 +591,9 @@ impl ArmModel {
     /// [`ArmModel::gravity_torques`] to rounding (tested).
     pub fn gravity_torques_into(&self, q: &[f64], out: &mut [f64]) {
         fn run<const N: usize>(m: &ArmModel, q: &[f64], out: &mut [f64]) {
-            let rot = m.rotations::<N>(q);
-            let moments = recursive::mass_moments::<N>(&m.local, &rot);
+            let cs = recursive::joint_trig::<N>(&m.local, q);
+            let rot = recursive::rotations::<N>(&m.local, &cs);
+            let moments = recursive::mass_moments::<N>(&m.local, &cs, &rot);
             let (g, _) =
                 recursive::gravity_and_potential::<N>(&m.local, &rot, &moments, &m.gravity);
             out[..N].copy_from_slice(&g);
@@ -662,10 +669,25 @@ impl ArmModel {
         js: &JointSpace<N>,
     ) -> ArmObservation {
         let rot = recursive::rotations::<N>(&self.local, cs);
-        let moments = recursive::mass_moments::<N>(&self.local, &rot);
+        let moments = recursive::mass_moments::<N>(&self.local, cs, &rot);
+        self.observe_with(x, js, &rot, &moments)
+    }
+
+    /// [`ArmModel::observe_from`] with the joint rotations and composite mass moments given
+    /// (the end of a step has them from its joint-space pass).
+    // The joint index addresses several parallel per-joint arrays.
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn observe_with<const N: usize>(
+        &self,
+        x: &Stage<N>,
+        js: &JointSpace<N>,
+        rot: &[Matrix3<f64>; N],
+        moments: &[recursive::MassMoment; N],
+    ) -> ArmObservation {
         let (g, potential) =
-            recursive::gravity_and_potential::<N>(&self.local, &rot, &moments, &self.gravity);
-        let ee = recursive::point_to_base::<N>(&self.local, &rot, &self.tool_point);
+            recursive::gravity_and_potential::<N>(&self.local, rot, moments, &self.gravity);
+        let ee = recursive::point_to_base::<N>(&self.local, rot, &self.tool_point);
         let mut o = ArmObservation {
             potential,
             end_effector: ee.into(),
@@ -926,6 +948,8 @@ struct EndOfStep {
     cs: [(f64, f64); MAX_DOF],
     mass: [[f64; MAX_DOF]; MAX_DOF],
     bias: Vec6,
+    /// The outputs at that state, from the same pass (its frames and composites).
+    observation: ArmObservation,
 }
 
 /// A cache of what the state determines: equal whenever the states are.
@@ -954,20 +978,32 @@ impl EndOfStep {
         Some((cs, js))
     }
 
+    /// The cached observation, if it was computed at `x`.
     #[inline(always)]
-    fn of<const N: usize>(x: &Stage<N>, cs: &[(f64, f64); N], js: &JointSpace<N>) -> Self {
-        let mut e = Self {
-            valid: true,
-            ..Self::default()
-        };
-        e.q[..N].copy_from_slice(&x.q);
-        e.qd[..N].copy_from_slice(&x.qd);
-        e.cs[..N].copy_from_slice(cs);
+    fn observation<const N: usize>(&self, x: &Stage<N>) -> Option<ArmObservation> {
+        (self.valid && Self::same(&self.q[..N], &x.q) && Self::same(&self.qd[..N], &x.qd))
+            .then_some(self.observation)
+    }
+
+    /// Keeps what the step computed at `x`, written in place (only the chain's `N` joints;
+    /// entries beyond them are never read).
+    #[inline(always)]
+    fn set<const N: usize>(
+        &mut self,
+        x: &Stage<N>,
+        cs: &[(f64, f64); N],
+        js: &JointSpace<N>,
+        observation: ArmObservation,
+    ) {
+        self.valid = true;
+        self.observation = observation;
+        self.q[..N].copy_from_slice(&x.q);
+        self.qd[..N].copy_from_slice(&x.qd);
+        self.cs[..N].copy_from_slice(cs);
         for i in 0..N {
-            e.mass[i][..N].copy_from_slice(&js.mass[i]);
+            self.mass[i][..N].copy_from_slice(&js.mass[i]);
         }
-        e.bias[..N].copy_from_slice(&js.bias);
-        e
+        self.bias[..N].copy_from_slice(&js.bias);
     }
 }
 
@@ -1033,11 +1069,10 @@ impl Arm {
     pub fn observe(&self) -> ArmObservation {
         fn run<const N: usize>(arm: &Arm) -> ArmObservation {
             let x = Stage::<N>::of(&arm.state);
-            let (cs, js) = arm
-                .end
-                .get(&x)
-                .unwrap_or_else(|| arm.model.joint_space_at(&x));
-            arm.model.observe_from(&x, &cs, &js)
+            arm.end.observation(&x).unwrap_or_else(|| {
+                let (cs, js) = arm.model.joint_space_at(&x);
+                arm.model.observe_from(&x, &cs, &js)
+            })
         }
         with_dof!(self.dof(), run::<N>(self))
     }
@@ -1080,8 +1115,13 @@ fn step_n<const N: usize>(arm: &mut Arm, inputs: &ArmInputs, h: f64) {
         }
     }
     x.store(&mut arm.state);
-    let (cs, js) = arm.model.joint_space_at(&x);
-    arm.end = EndOfStep::of(&x, &cs, &js);
+    // The next step's first stage and the outputs at the state reached, from one pass.
+    let m = &arm.model;
+    let cs = recursive::joint_trig::<N>(&m.local, &x.q);
+    let (js, frames) = recursive::joint_space_with_frames::<N>(&m.local, &m.neg_g1, &cs, &x.qd);
+    let (rot, moments) = frames.completed(&m.local, &cs);
+    let observation = m.observe_with(&x, &js, &rot, &moments);
+    arm.end.set(&x, &cs, &js, observation);
 }
 
 /// One base step: the derivative at its start decides the substeps and is the first RK4

@@ -15,7 +15,10 @@
 //! `Rz` per joint: an evaluation costs one sine/cosine pair per joint, a forward and a
 //! backward pass of 3-vectors (recursive Newton–Euler for the bias torques C(q, q̇)q̇ + g(q)),
 //! the composite-rigid-body pass for M(q) and an LDLᵀ solve of the N×N system. Everything
-//! lives on the stack in `[_; N]` arrays.
+//! lives on the stack in `[_; N]` arrays. The last joint's composite body is its own body,
+//! whose contribution to its parent's composite is a fixed trigonometric polynomial of its
+//! angle ([`RotatingBody`], coefficients built with the model), so the composite pass rotates
+//! and shifts one inertia tensor fewer per evaluation.
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -35,6 +38,81 @@ pub(crate) struct LocalJoint {
     pub h: Vector3<f64>,
     /// Inertia about the origin of `F_i`, `F_i` axes [kg·m²].
     pub inertia_o: Matrix3<f64>,
+    /// This body as a child composite of joint `i − 1` (see [`RotatingBody`]).
+    pub in_parent: RotatingBody,
+}
+
+/// A body of constant mass properties in `F_i` seen from `F_{i−1}` as a function of its
+/// joint's angle θ: its first moment about the parent's origin is affine in (cos θ, sin θ)
+/// and its inertia about that origin in (cos θ, sin θ, cos 2θ, sin 2θ). The last joint's
+/// composite body is its own body, so the composite-rigid-body pass takes its contribution
+/// to joint N−1's composite from these constant coefficients instead of rotating and
+/// shifting the tensor in every evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RotatingBody {
+    /// First moment about the parent's origin: `h0 + c·h_c + s·h_s` [kg·m].
+    pub h0: Vector3<f64>,
+    pub h_c: Vector3<f64>,
+    pub h_s: Vector3<f64>,
+    /// Inertia about the parent's origin, parent axes:
+    /// `i0 + c·i_c + s·i_s + cos2θ·i_c2 + sin2θ·i_s2` [kg·m²].
+    pub i0: Matrix3<f64>,
+    pub i_c: Matrix3<f64>,
+    pub i_s: Matrix3<f64>,
+    pub i_c2: Matrix3<f64>,
+    pub i_s2: Matrix3<f64>,
+}
+
+impl RotatingBody {
+    /// The coefficients for a body of `mass`, first moment `h` and inertia `io` about the
+    /// origin of its joint frame, which sits at `p` in the parent frame, rotated by r·Rz(θ).
+    pub(crate) fn new(
+        r: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        mass: f64,
+        h: &Vector3<f64>,
+        io: &Matrix3<f64>,
+    ) -> Self {
+        // Rz(θ)·I·Rz(θ)ᵀ: the xy block turns by 2θ, the xz/yz column by θ, zz stays.
+        let (ixx, iyy, ixy) = (io[(0, 0)], io[(1, 1)], io[(0, 1)]);
+        let (ixz, iyz, izz) = (io[(0, 2)], io[(1, 2)], io[(2, 2)]);
+        let (mean, half_diff) = (0.5 * (ixx + iyy), 0.5 * (ixx - iyy));
+        let sym = |xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64| {
+            r * Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz) * r.transpose()
+        };
+        // Moving a first moment h' (about the child origin) to the parent origin adds
+        // 2(p·h')1 − p h'ᵀ − h' pᵀ to the inertia (linear in h'), and m(|p|²1 − ppᵀ).
+        let moved = |h: &Vector3<f64>| {
+            Matrix3::from_diagonal_element(2.0 * p.dot(h)) - p * h.transpose() - h * p.transpose()
+        };
+        let h0 = r * Vector3::new(0.0, 0.0, h.z);
+        let h_c = r * Vector3::new(h.x, h.y, 0.0);
+        let h_s = r * Vector3::new(-h.y, h.x, 0.0);
+        let point = (Matrix3::from_diagonal_element(p.norm_squared()) - p * p.transpose()) * mass;
+        Self {
+            h0: h0 + p * mass,
+            h_c,
+            h_s,
+            i0: sym(mean, mean, izz, 0.0, 0.0, 0.0) + point + moved(&h0),
+            i_c: sym(0.0, 0.0, 0.0, 0.0, ixz, iyz) + moved(&h_c),
+            i_s: sym(0.0, 0.0, 0.0, 0.0, -iyz, ixz) + moved(&h_s),
+            i_c2: sym(half_diff, -half_diff, 0.0, ixy, 0.0, 0.0),
+            i_s2: sym(-ixy, ixy, 0.0, half_diff, 0.0, 0.0),
+        }
+    }
+
+    /// First moment about the parent's origin at the joint's (cos θ, sin θ).
+    #[inline(always)]
+    fn first_moment(&self, c: f64, s: f64) -> Vector3<f64> {
+        self.h0 + self.h_c * c + self.h_s * s
+    }
+
+    /// Inertia about the parent's origin at the joint's (cos θ, sin θ).
+    #[inline(always)]
+    fn inertia(&self, c: f64, s: f64) -> Matrix3<f64> {
+        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+        self.i0 + self.i_c * c + self.i_s * s + self.i_c2 * c2 + self.i_s2 * s2
+    }
 }
 
 /// Rz(θ)ᵀ·u.
@@ -281,6 +359,7 @@ pub(crate) struct MassMoment {
 #[inline(always)]
 pub(crate) fn mass_moments<const N: usize>(
     joints: &[LocalJoint],
+    cs: &[(f64, f64); N],
     rot: &[Matrix3<f64>; N],
 ) -> [MassMoment; N] {
     let mut out = [MassMoment {
@@ -293,7 +372,12 @@ pub(crate) fn mass_moments<const N: usize>(
             mass: j.mass,
             h: j.h,
         };
-        if i + 1 < N {
+        if i + 2 == N {
+            // As in the integrator's pass (joint_space), to the bit.
+            let (cc, sc) = cs[i + 1];
+            c.mass += joints[i + 1].mass;
+            c.h += joints[i + 1].in_parent.first_moment(cc, sc);
+        } else if i + 1 < N {
             let child = &out[i + 1];
             let m = child.mass;
             c.mass += m;
@@ -378,6 +462,64 @@ pub(crate) fn joint_space<const N: usize>(
     cs: &[(f64, f64); N],
     qd: &[f64; N],
 ) -> JointSpace<N> {
+    joint_space_with_frames::<N>(joints, neg_g1, cs, qd).0
+}
+
+/// What [`joint_space`] builds on the way and the outputs at the end of a step need again:
+/// the rotations of joints 2..N (entry 0 is not built) and the masses and first moments of
+/// the composites of joints 2..N (entry 0 is zero), the same sums as [`mass_moments`].
+pub(crate) struct Frames<const N: usize> {
+    pub rot: [Matrix3<f64>; N],
+    pub moments: [MassMoment; N],
+}
+
+impl<const N: usize> Frames<N> {
+    /// The joints' rotations and composite mass moments, completed by joint 1's: the same
+    /// values, bit for bit, as [`rotations`] and [`mass_moments`] give at these angles.
+    #[inline(always)]
+    pub(crate) fn completed(
+        mut self,
+        joints: &[LocalJoint],
+        cs: &[(f64, f64); N],
+    ) -> ([Matrix3<f64>; N], [MassMoment; N]) {
+        let r = &joints[0].r;
+        let (c, s) = cs[0];
+        let (r0, r1) = (r.column(0), r.column(1));
+        self.rot[0] =
+            Matrix3::from_columns(&[r0 * c + r1 * s, r1 * c - r0 * s, r.column(2).into()]);
+        let j = &joints[0];
+        let mut c0 = MassMoment {
+            mass: j.mass,
+            h: j.h,
+        };
+        if N == 2 {
+            let (cc, sc) = cs[1];
+            c0.mass += joints[1].mass;
+            c0.h += joints[1].in_parent.first_moment(cc, sc);
+        } else if N > 2 {
+            let child = &self.moments[1];
+            let m = child.mass;
+            c0.mass += m;
+            c0.h += self.rot[1] * child.h + joints[1].p * m;
+        }
+        self.moments[0] = c0;
+        (self.rot, self.moments)
+    }
+}
+
+/// [`joint_space`] and the [`Frames`] it built.
+#[inline(always)]
+pub(crate) fn joint_space_with_frames<const N: usize>(
+    joints: &[LocalJoint],
+    neg_g1: &Vector3<f64>,
+    cs: &[(f64, f64); N],
+    qd: &[f64; N],
+) -> (JointSpace<N>, Frames<N>) {
+    // One length check for the whole pass instead of one per joint access (the model holds
+    // exactly N joints).
+    let joints: &[LocalJoint; N] = joints
+        .first_chunk::<N>()
+        .expect("the model holds one LocalJoint per joint");
     let zero = Vector3::zeros();
     let mut rot = [Matrix3::zeros(); N];
     for i in 1..N {
@@ -435,7 +577,16 @@ pub(crate) fn joint_space<const N: usize>(
             let f_child = qr * f_c;
             f += f_child;
             n += qr * n_c + p.cross(&f_child);
-            c.add_child(&comp[i + 1], qr, &p);
+            if i + 2 == N {
+                // The last joint's composite is its constant body.
+                let tip = &joints[i + 1].in_parent;
+                let (cc, sc) = cs[i + 1];
+                c.mass += joints[i + 1].mass;
+                c.h += tip.first_moment(cc, sc);
+                c.inertia_o += tip.inertia(cc, sc);
+            } else {
+                c.add_child(&comp[i + 1], qr, &p);
+            }
         }
         bias[i] = n.z;
         f_c = f;
@@ -479,7 +630,11 @@ pub(crate) fn joint_space<const N: usize>(
         m[i][0] = m0;
         m[0][i] = m0;
     }
-    JointSpace { mass: m, bias }
+    let moments = std::array::from_fn(|i| MassMoment {
+        mass: comp[i].mass,
+        h: comp[i].h,
+    });
+    (JointSpace { mass: m, bias }, Frames { rot, moments })
 }
 
 /// Solves `M x = b` for the symmetric positive-definite M of a 2- or 3-joint chain by its

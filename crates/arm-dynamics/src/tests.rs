@@ -596,6 +596,44 @@ fn the_allocation_free_gravity_and_the_observation_match_the_general_algorithms(
 }
 
 #[test]
+fn the_outputs_kept_from_a_step_equal_those_computed_afresh() {
+    // The step computes the outputs at its end from the frames and composites of its last
+    // joint-space pass; the model's own observation builds them anew. They must agree to the
+    // bit for every chain size (the last pass fills joint 1's frame and composite itself),
+    // also in stop contact.
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let mut chains: Vec<Chain> = Builtin::ALL.iter().map(|b| b.chain()).collect();
+    chains.push(planar(&[0.4, 0.3, 0.2, 0.1]));
+    chains.push(planar(&[0.5]));
+    for chain in &chains {
+        // random_params may draw an unphysical inertia (refused by name): draw again.
+        let model = loop {
+            if let Ok(m) = ArmModel::new(chain, random_params(chain, &mut rng)) {
+                break m;
+            }
+        };
+        let n = model.dof();
+        for _ in 0..20 {
+            let q: Vec<f64> = model
+                .limits()
+                .iter()
+                .map(|l| rng.random_range(l.lower - 0.01..l.upper + 0.01))
+                .collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let mut arm = Arm::new(model.clone(), &q, &qd);
+            let mut inputs = ArmInputs::default();
+            for t in &mut inputs.spring_torque[..n] {
+                *t = rng.random_range(-5.0..5.0);
+            }
+            arm.step(&inputs, 1e-3);
+            assert!(arm.end.valid);
+            let s = *arm.state();
+            assert_eq!(arm.observe(), model.observe(&s.q, &s.qd), "{}", chain.name);
+        }
+    }
+}
+
+#[test]
 fn what_a_step_keeps_for_the_next_changes_no_result() {
     // The dynamics a step computes at its end serve the outputs and the next step's first
     // stage; an arm without them (a restored FMU state, a fresh arm in the same state) must
