@@ -701,3 +701,79 @@ fn csv_cells_read_back_bit_for_bit_at_every_length_and_repeat() {
     assert_eq!(*lines.last().unwrap(), "99.0,nan,-inf,7");
     assert_eq!(lines.len(), 1 + expect.len() + 1);
 }
+
+/// Many columns (more than the writer formats ahead at once, and not a multiple of it),
+/// each changing on its own period, so changed and cached cells mix in every pattern;
+/// every cell is the formatter's text (shortest round trip) at every length from 1 to 24.
+#[test]
+fn csv_rows_of_many_columns_changing_at_their_own_periods_are_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("periods.csv");
+    const COLUMNS: usize = 21;
+    let kind = |j: usize| {
+        if j % 3 == 2 {
+            ValueKind::Integer
+        } else {
+            ValueKind::Real
+        }
+    };
+    let layout = Layout {
+        components: vec!["c".into()],
+        variables: (0..COLUMNS)
+            .map(|j| LoggedVariable {
+                component: 0,
+                name: format!("v{j}"),
+                kind: kind(j),
+                slot: j,
+            })
+            .collect(),
+    };
+    // Column j changes every (j % 4) + 1 rows; values of all magnitudes and signs.
+    let value = |j: usize, i: usize| {
+        let k = (i / (j % 4 + 1)) as f64 + j as f64 * 0.37;
+        match kind(j) {
+            ValueKind::Integer => (10f64.powi((k as i32 * 7) % 19) * (k.sin() * 9.0).round())
+                .clamp(-9e18, 9e18)
+                .trunc(),
+            _ => (k * 1.7).sin() * 10f64.powi(((k * 13.0) as i32 % 600) - 300),
+        }
+    };
+    let rows = 400;
+    let mut obs = CsvObserver::new(&path);
+    obs.start(&layout).unwrap();
+    for i in 0..rows {
+        let values: Vec<f64> = (0..COLUMNS).map(|j| value(j, i)).collect();
+        obs.record(i as f64 * 1e-3, &values).unwrap();
+    }
+    obs.finish().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + rows);
+    let mut lengths = std::collections::BTreeSet::new();
+    for (i, line) in lines[1..].iter().enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), 1 + COLUMNS, "{line}");
+        assert_eq!(cells[0], zmij::Buffer::new().format(i as f64 * 1e-3));
+        for (j, cell) in cells[1..].iter().enumerate() {
+            let v = value(j, i);
+            let expect = match kind(j) {
+                ValueKind::Integer => (v as i64).to_string(),
+                _ => zmij::Buffer::new().format(v).to_owned(),
+            };
+            assert_eq!(*cell, expect, "row {i} column {j}: {line}");
+            if kind(j) == ValueKind::Real {
+                assert_eq!(
+                    cell.parse::<f64>().unwrap().to_bits(),
+                    v.to_bits(),
+                    "{cell}"
+                );
+            }
+            lengths.insert(cell.len());
+        }
+    }
+    assert_eq!(
+        lengths.iter().copied().collect::<Vec<_>>(),
+        (1..=24).collect::<Vec<_>>(),
+        "cell lengths covered"
+    );
+}

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use super::pipe::{RowPipe, RowSink, finish_through, record_through, write_err};
-use super::{FLUSH_INTERVAL, Layout, Observer, ObserverError, format_value};
+use super::{CELL, FLUSH_INTERVAL, Layout, Observer, ObserverError, copy_cell, format_value};
 use crate::model_description::ValueKind;
 
 /// Rows handed to the writer in one message.
@@ -58,9 +58,6 @@ struct CsvSink {
     buf: Vec<u8>,
 }
 
-/// The longest cell: `-2.2250738585072014e-308` (integers are at most 20 bytes).
-const CELL: usize = 24;
-
 /// One column's last value and its CSV text.
 #[derive(Clone, Copy)]
 struct Cached {
@@ -78,7 +75,29 @@ impl Cached {
     };
 }
 
+/// Changed cells formatted before the first of them is copied into the row; see
+/// [`CsvSink::write_rows`].
+const GROUP: usize = 8;
+
+/// Number-formatting buffers for one cell of a [`GROUP`].
+#[derive(Default)]
+struct CellText {
+    real: zmij::Buffer,
+    int: itoa::Buffer,
+}
+
 impl RowSink for CsvSink {
+    /// Formats the rows and writes them in [`WRITE_BYTES`] pieces.
+    ///
+    /// The changed cells of a row are formatted [`GROUP`] at a time, each into its own
+    /// buffer, and only then copied into the row (and the column cache): a cell's text read
+    /// back right after the formatter stored it cannot be forwarded from the CPU's store
+    /// buffer (the loads span several of its stores), and in a profile most of this
+    /// function's own samples sat on those loads. Formatting the next cells in between
+    /// gives the stores time to reach the cache. Measured gain (with [`copy_cell`]) is
+    /// small: about 0.05 µs of 4.1 µs a row for CSV alone, 0.15 µs of 6.9 µs for CSV +
+    /// MCAP (bench `observers`, best of three on one core); zmij's own digit moves and
+    /// the kernel's page-cache copy are most of what is left.
     fn write_rows(&mut self, rows: &[f64], width: usize) -> std::io::Result<()> {
         // A row is at most `width` cells, their commas and a newline; the slack lets the
         // last cell's fixed-size copy run past its end.
@@ -88,23 +107,49 @@ impl RowSink for CsvSink {
         }
         let buf = &mut self.buf[..];
         let mut pos = 0;
+        let mut cells: [CellText; GROUP] = Default::default();
         for row in rows.chunks_exact(width) {
-            for (i, ((&v, &kind), last)) in
-                row.iter().zip(&self.kinds).zip(&mut self.last).enumerate()
-            {
-                if i > 0 {
-                    buf[pos] = b',';
-                    pos += 1;
+            let mut col = 0;
+            while col < width {
+                // Format the next (up to) GROUP changed cells from `col` on…
+                let first = col;
+                let mut texts: [&[u8]; GROUP] = [&[]; GROUP];
+                let mut changed = [usize::MAX; GROUP];
+                let mut used = 0;
+                let mut slots = cells.iter_mut();
+                while col < width && used < GROUP {
+                    let (v, last) = (row[col], &self.last[col]);
+                    if v.to_bits() != last.bits || last.len == 0 {
+                        let slot = slots.next().expect("GROUP slots");
+                        texts[used] =
+                            format_value(&mut slot.real, &mut slot.int, self.kinds[col], v);
+                        changed[used] = col;
+                        used += 1;
+                    }
+                    col += 1;
                 }
-                if v.to_bits() != last.bits || last.len == 0 {
-                    let n = format_value(&mut buf[pos..pos + CELL], kind, v);
-                    last.text.copy_from_slice(&buf[pos..pos + CELL]);
-                    last.len = n as u8;
-                    last.bits = v.to_bits();
-                    pos += n;
-                } else {
-                    buf[pos..pos + CELL].copy_from_slice(&last.text);
-                    pos += usize::from(last.len);
+                // …then copy the cells `first..col` into the row.
+                let mut k = 0;
+                for (c, last) in self.last[first..col].iter_mut().enumerate() {
+                    let c = first + c;
+                    if c > 0 {
+                        buf[pos] = b',';
+                        pos += 1;
+                    }
+                    let cell: &mut [u8; CELL] =
+                        (&mut buf[pos..pos + CELL]).try_into().expect("CELL bytes");
+                    if changed[k] == c {
+                        let n = copy_cell(cell, &mut last.text, texts[k]);
+                        last.len = n as u8;
+                        last.bits = row[c].to_bits();
+                        pos += n;
+                        // Past the last changed cell `changed[k]` is `usize::MAX` (or,
+                        // at a full group, that last cell, which ends the group).
+                        k = (k + 1).min(GROUP - 1);
+                    } else {
+                        cell.copy_from_slice(&last.text);
+                        pos += usize::from(last.len);
+                    }
                 }
             }
             buf[pos] = b'\n';

@@ -87,12 +87,15 @@ pub fn for_path(path: &Path) -> Result<Box<dyn Observer>, ObserverError> {
     }
 }
 
-/// Writes `v` as CSV text at the start of `out` (at least 24 bytes) and returns its length:
-/// reals in their shortest round-trip form (`0.001`, `-2.5e-7`, `1.5e20`), `nan`/`inf`/
-/// `-inf` for non-finite ones, integers and booleans as integers.
-fn format_value(out: &mut [u8], kind: ValueKind, v: f64) -> usize {
-    let mut real = zmij::Buffer::new();
-    let mut int = itoa::Buffer::new();
+/// `v` as CSV text, in `real` or `int` (or a constant): reals in their shortest
+/// round-trip form (`0.001`, `-2.5e-7`, `1.5e20`), `nan`/`inf`/`-inf` for non-finite
+/// ones, integers and booleans as integers.
+fn format_value<'a>(
+    real: &'a mut zmij::Buffer,
+    int: &'a mut itoa::Buffer,
+    kind: ValueKind,
+    v: f64,
+) -> &'a [u8] {
     let text: &str = match kind {
         // zmij: shortest round-trip digits (like ryu, and the same text) at a fraction
         // of ryu's cost; number formatting is most of what a CSV row costs.
@@ -102,8 +105,45 @@ fn format_value(out: &mut [u8], kind: ValueKind, v: f64) -> usize {
         ValueKind::Real => "-inf",
         _ => int.format(v as i64),
     };
-    out[..text.len()].copy_from_slice(text.as_bytes());
-    text.len()
+    text.as_bytes()
+}
+
+/// The longest CSV cell: `-2.2250738585072014e-308` (integers are at most 20 bytes).
+const CELL: usize = 24;
+
+/// Copies `text` (at most [`CELL`] bytes) to the start of both `out` and `copy` and
+/// returns its length; bytes of both past the length may be overwritten.
+///
+/// The cell goes into the row and into the column's cache from the same registers, as two
+/// overlapping fixed-size moves each (the first and the last 16, 8 or 4 bytes of `text`)
+/// instead of a `memcpy` call of the exact length: copying the row's cell into the cache
+/// used to read back bytes just stored with other sizes, which the CPU cannot forward from
+/// its store buffer.
+#[inline]
+fn copy_cell(out: &mut [u8; CELL], copy: &mut [u8; CELL], text: &[u8]) -> usize {
+    fn both_ends<const N: usize>(out: &mut [u8; CELL], copy: &mut [u8; CELL], text: &[u8]) {
+        let n = text.len();
+        let head: [u8; N] = text[..N].try_into().expect("N bytes");
+        let tail: [u8; N] = text[n - N..].try_into().expect("N bytes");
+        out[..N].copy_from_slice(&head);
+        out[n - N..n].copy_from_slice(&tail);
+        copy[..N].copy_from_slice(&head);
+        copy[n - N..n].copy_from_slice(&tail);
+    }
+    let n = text.len();
+    assert!(n <= CELL, "a CSV cell is at most {CELL} bytes");
+    match n {
+        16.. => both_ends::<16>(out, copy, text),
+        8.. => both_ends::<8>(out, copy, text),
+        4.. => both_ends::<4>(out, copy, text),
+        _ => {
+            for ((o, c), &t) in out.iter_mut().zip(copy.iter_mut()).zip(text) {
+                *o = t;
+                *c = t;
+            }
+        }
+    }
+    n
 }
 
 /// JSON has no NaN or infinity; those become `null`.
