@@ -146,42 +146,21 @@ pub(crate) unsafe fn set_values<'v, M: FmuModel, T: Copy>(
     types: &'static [VarType],
     conv: impl Fn(T) -> Option<SetValue<'v>>,
 ) -> Status {
-    let body = |inst: &mut Instance<M>| {
-        if let Err(s) = inst.require(function, Call::SetVariable) {
-            return s;
-        }
-        if let Err(s) = check_scalar_count(inst, function, nvr, n_values) {
-            return s;
-        }
-        // SAFETY: the host passes `nvr` value references (caller contract).
-        let vrs = unsafe { slice(vr, nvr) };
-        // SAFETY: the host passes `nvr` values (caller contract).
-        let vals = unsafe { slice(values, nvr) };
-        let (Some(vrs), Some(vals)) = (vrs, vals) else {
-            return inst.fail(&format!(
-                "{function}: valueReferences or values is NULL with {nvr} value references"
-            ));
+    let store = |inst: &mut Instance<M>, r: u32, x: T| {
+        let Some(v) = conv(x) else {
+            return Err(inst.fail(&format!(
+                "{function}: the value for value reference {r} is NULL or not UTF-8"
+            )));
         };
-        for (&r, &x) in vrs.iter().zip(vals) {
-            let Some(v) = conv(x) else {
-                return inst.fail(&format!(
-                    "{function}: the value for value reference {r} is NULL or not UTF-8"
-                ));
-            };
-            if let Err(s) = inst.set_value(function, r, types, v) {
-                return s;
-            }
-        }
-        Status::Ok
+        inst.set_value(function, r, types, v)
     };
-    // SAFETY: `c` is NULL or an instance of `M` (caller contract).
-    unsafe { with_instance::<M>(c, standard, function, body) }
+    // SAFETY: the caller's contract is `set_each`'s.
+    unsafe { set_each(c, standard, function, vr, nvr, values, n_values, store) }
 }
 
 /// The Float64 setter (`fmi2SetReal`, `fmi3SetFloat64`), the one a master calls for every
-/// instance on every step: the state is checked once per call, then each value takes
-/// [`Instance::set_f64`] (an indexed store for an in-range input, the full checks for
-/// anything else).
+/// instance on every step: each value takes [`Instance::set_f64`] (an indexed store for an
+/// in-range input, the full checks for anything else).
 ///
 /// # Safety
 /// As [`set_values`].
@@ -193,6 +172,28 @@ pub(crate) unsafe fn set_float64s<M: FmuModel>(
     nvr: usize,
     values: *const f64,
     n_values: Option<usize>,
+) -> Status {
+    let store = |inst: &mut Instance<M>, r: u32, x: f64| inst.set_f64(function, r, x);
+    // SAFETY: the caller's contract is `set_each`'s.
+    unsafe { set_each(c, standard, function, vr, nvr, values, n_values, store) }
+}
+
+/// What every setter shares: the state is checked once per call, the counts and pointers
+/// once, then `store` writes each value (and stops at the first refusal, which it logged).
+///
+/// # Safety
+/// As [`set_values`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+unsafe fn set_each<M: FmuModel, T: Copy>(
+    c: *mut c_void,
+    standard: Standard,
+    function: &'static str,
+    vr: *const u32,
+    nvr: usize,
+    values: *const T,
+    n_values: Option<usize>,
+    store: impl Fn(&mut Instance<M>, u32, T) -> Result<(), Status>,
 ) -> Status {
     let body = |inst: &mut Instance<M>| {
         if let Err(s) = inst.require(function, Call::SetVariable) {
@@ -211,7 +212,7 @@ pub(crate) unsafe fn set_float64s<M: FmuModel>(
             ));
         };
         for (&r, &x) in vrs.iter().zip(vals) {
-            if let Err(s) = inst.set_f64(function, r, x) {
+            if let Err(s) = store(inst, r, x) {
                 return s;
             }
         }

@@ -80,22 +80,23 @@ pub(crate) const fn allowed_mask(call: Call) -> u8 {
 mod tests {
     use super::*;
 
+    const ALL_CALLS: [Call; 11] = [
+        Call::SetupExperiment,
+        Call::EnterInitializationMode,
+        Call::ExitInitializationMode,
+        Call::DoStep,
+        Call::Terminate,
+        Call::Reset,
+        Call::GetVariable,
+        Call::SetVariable,
+        Call::FmuState,
+        Call::SetDebugLogging,
+        Call::GetStatus,
+    ];
+
     #[test]
     fn error_state_allows_only_getters_state_calls_reset_and_logging() {
-        let all = [
-            Call::SetupExperiment,
-            Call::EnterInitializationMode,
-            Call::ExitInitializationMode,
-            Call::DoStep,
-            Call::Terminate,
-            Call::Reset,
-            Call::GetVariable,
-            Call::SetVariable,
-            Call::FmuState,
-            Call::SetDebugLogging,
-            Call::GetStatus,
-        ];
-        let in_error: Vec<_> = all
+        let in_error: Vec<_> = ALL_CALLS
             .into_iter()
             .filter(|c| allowed_modes(*c).contains(&Error))
             .collect();
@@ -115,19 +116,7 @@ mod tests {
     #[test]
     fn the_mask_holds_exactly_the_tables_modes() {
         let modes = [Instantiated, Init, StepMode, StepFailed, Terminated, Error];
-        for call in [
-            Call::SetupExperiment,
-            Call::DoStep,
-            Call::Terminate,
-            Call::Reset,
-            Call::GetVariable,
-            Call::SetVariable,
-            Call::FmuState,
-            Call::SetDebugLogging,
-            Call::GetStatus,
-            Call::EnterInitializationMode,
-            Call::ExitInitializationMode,
-        ] {
+        for call in ALL_CALLS {
             for m in modes {
                 assert_eq!(
                     allowed_mask(call) & m.bit() != 0,

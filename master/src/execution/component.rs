@@ -133,19 +133,7 @@ impl Comp {
     /// Reads every output into the store.
     #[inline]
     pub fn get_outputs(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
-        fetch(
-            self.inst.as_mut(),
-            &self.outputs,
-            self.real_out.start,
-            self.int_out.start,
-            self.bool_out.start,
-            (&mut self.int_buf, &mut self.bool_buf),
-            store,
-        )?;
-        if !self.out_mods.is_empty() {
-            apply_mods(store, &self.out_mods);
-        }
-        Ok(())
+        self.read_outputs(false, store)
     }
 
     /// Reads only the outputs the run needs every step (connection sources, scenario
@@ -153,9 +141,19 @@ impl Comp {
     /// only to be overwritten unread at the next step.
     #[inline]
     pub fn get_exchanged(&mut self, store: &mut [f64]) -> Result<(), FmuError> {
+        self.read_outputs(true, store)
+    }
+
+    #[inline(always)]
+    fn read_outputs(&mut self, exchanged_only: bool, store: &mut [f64]) -> Result<(), FmuError> {
+        let lists = if exchanged_only {
+            &self.exchanged
+        } else {
+            &self.outputs
+        };
         fetch(
             self.inst.as_mut(),
-            &self.exchanged,
+            lists,
             self.real_out.start,
             self.int_out.start,
             self.bool_out.start,
